@@ -42,6 +42,21 @@ fn start_value(v: &crate::declaration::Variable) -> String {
     }
 }
 
+/// Value references of the Real inputs an output depends on directly (the
+/// declaration checks that `depends_on` names inputs only).
+fn depends_on(decl: &Declaration, v: &crate::declaration::Variable) -> String {
+    let references: Vec<String> = v
+        .depends_on
+        .iter()
+        .flatten()
+        .map(|name| {
+            let known = decl.variables.iter().find(|k| &k.name == name).unwrap();
+            format!("{}", known.value_reference)
+        })
+        .collect();
+    references.join(", ")
+}
+
 pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &str) -> String {
     let mut s = String::new();
     let vars = &decl.variables;
@@ -62,6 +77,15 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(
         s,
         "pub const DOCUMENTATION_HTML: &str = include_str!({html_file:?});"
+    )
+    .unwrap();
+    let caps = &decl.capabilities;
+    writeln!(
+        s,
+        "pub const CAPABILITIES: Capabilities = Capabilities {{ can_interpolate_inputs: {}, max_output_derivative_order: {}, provides_directional_derivative: {} }};",
+        caps.can_interpolate_inputs,
+        caps.max_output_derivative_order,
+        caps.provides_directional_derivative
     )
     .unwrap();
     writeln!(s).unwrap();
@@ -122,12 +146,13 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         };
         writeln!(
             s,
-            "    VariableInfo {{ name: {:?}, value_reference: {}, kind: VariableType::{}, causality: Causality::{causality}, variability: Variability::{variability}, initial: {initial}, min: {}, max: {}, unit: {unit} }},",
+            "    VariableInfo {{ name: {:?}, value_reference: {}, kind: VariableType::{}, causality: Causality::{causality}, variability: Variability::{variability}, initial: {initial}, min: {}, max: {}, unit: {unit}, depends_on: &[{}] }},",
             v.name,
             v.value_reference,
             kind(v.kind),
             float(v.min.unwrap_or(f64::NEG_INFINITY)),
             float(v.max.unwrap_or(f64::INFINITY)),
+            depends_on(decl, v),
         )
         .unwrap();
     }

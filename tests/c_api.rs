@@ -1066,12 +1066,12 @@ fn refused_unknown_status_kinds_and_unsupported_queries() {
         );
     }
     check_refusal(
-        "directional derivative",
+        "directional derivative of an input",
         "fmi2GetDirectionalDerivative",
-        "providesDirectionalDerivative is false",
+        "is not an output",
         to_step_complete,
         |s| {
-            let (unknown, known, seed, mut out) = ([vr::F], [vr::V], [1.0], [0.0]);
+            let (unknown, known, seed, mut out) = ([vr::V], [vr::V], [1.0], [0.0]);
             // SAFETY: arrays of the lengths passed.
             unsafe {
                 (fmi().fmi2GetDirectionalDerivative)(
@@ -1087,12 +1087,73 @@ fn refused_unknown_status_kinds_and_unsupported_queries() {
         },
     );
     check_refusal(
-        "output derivative",
-        "fmi2GetRealOutputDerivatives",
-        "maxOutputDerivativeOrder is 0",
+        "directional derivative with respect to a parameter",
+        "fmi2GetDirectionalDerivative",
+        "is not an input",
         to_step_complete,
         |s| {
-            let (vrs, order, mut out) = ([vr::F], [1], [0.0]);
+            let (unknown, known, seed, mut out) = ([vr::F], [vr::A0], [1.0], [0.0]);
+            // SAFETY: arrays of the lengths passed.
+            unsafe {
+                (fmi().fmi2GetDirectionalDerivative)(
+                    s.c,
+                    unknown.as_ptr(),
+                    1,
+                    known.as_ptr(),
+                    1,
+                    seed.as_ptr(),
+                    out.as_mut_ptr(),
+                )
+            }
+        },
+    );
+    check_refusal(
+        "directional derivative with a NaN seed",
+        "fmi2GetDirectionalDerivative",
+        "seeds must be finite",
+        to_step_complete,
+        |s| {
+            let (unknown, known, seed, mut out) = ([vr::F], [vr::V], [f64::NAN], [0.0]);
+            // SAFETY: arrays of the lengths passed.
+            unsafe {
+                (fmi().fmi2GetDirectionalDerivative)(
+                    s.c,
+                    unknown.as_ptr(),
+                    1,
+                    known.as_ptr(),
+                    1,
+                    seed.as_ptr(),
+                    out.as_mut_ptr(),
+                )
+            }
+        },
+    );
+    check_refusal(
+        "second output derivative",
+        "fmi2GetRealOutputDerivatives",
+        "maxOutputDerivativeOrder is 1",
+        to_step_complete,
+        |s| {
+            let (vrs, order, mut out) = ([vr::F], [2], [0.0]);
+            // SAFETY: arrays of the length passed.
+            unsafe {
+                (fmi().fmi2GetRealOutputDerivatives)(
+                    s.c,
+                    vrs.as_ptr(),
+                    1,
+                    order.as_ptr(),
+                    out.as_mut_ptr(),
+                )
+            }
+        },
+    );
+    check_refusal(
+        "output derivative of an input",
+        "fmi2GetRealOutputDerivatives",
+        "is not an output",
+        to_step_complete,
+        |s| {
+            let (vrs, order, mut out) = ([vr::V], [1], [0.0]);
             // SAFETY: arrays of the length passed.
             unsafe {
                 (fmi().fmi2GetRealOutputDerivatives)(
@@ -1824,12 +1885,13 @@ fn corrupt_serialized_states_are_refused() {
         to_step_complete,
         deserialize(good[..good.len() / 2].to_vec()),
     );
+    let next_version = mr_suspension::fmi::state::FORMAT_VERSION + 1;
     check_refusal(
         "other version",
         call,
-        "format version 2 is not supported",
+        &format!("format version {next_version} is not supported"),
         to_step_complete,
-        deserialize(with(8, 2)),
+        deserialize(with(8, next_version as u8)),
     );
     let mut other_guid = good.clone();
     let hex = 16 + 1; // first hex digit of the GUID, after "{"

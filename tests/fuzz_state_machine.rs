@@ -71,6 +71,8 @@ struct Description {
     guid: String,
     vars: Vec<Var>,
     categories: Vec<String>,
+    provides_directional_derivative: bool,
+    max_output_derivative_order: u32,
 }
 
 impl Description {
@@ -91,6 +93,7 @@ impl Description {
                 .collect()
         };
         let (mut guid, mut vars, mut categories) = (String::new(), Vec::new(), Vec::new());
+        let (mut provides_directional_derivative, mut max_output_derivative_order) = (false, 0);
         let mut open: Option<HashMap<String, String>> = None;
         loop {
             let event = reader.read_event().unwrap();
@@ -107,6 +110,14 @@ impl Description {
             let a = attributes(e);
             match e.name().as_ref() {
                 "fmiModelDescription" => guid = a["guid"].clone(),
+                "CoSimulation" => {
+                    provides_directional_derivative = a
+                        .get("providesDirectionalDerivative")
+                        .is_some_and(|v| v == "true");
+                    max_output_derivative_order = a
+                        .get("maxOutputDerivativeOrder")
+                        .map_or(0, |v| v.parse().unwrap());
+                }
                 "Category" => categories.push(a["name"].clone()),
                 "ScalarVariable" if !empty => open = Some(a),
                 name @ ("Real" | "Integer" | "Boolean" | "String") => {
@@ -150,7 +161,17 @@ impl Description {
             guid,
             vars,
             categories,
+            provides_directional_derivative,
+            max_output_derivative_order,
         }
+    }
+
+    /// The first Real variable of a causality.
+    fn first(&self, causality: &str) -> &Var {
+        self.vars
+            .iter()
+            .find(|v| v.kind == Kind::Real && v.causality == causality)
+            .unwrap_or_else(|| panic!("no Real {causality}"))
     }
 
     fn of(&self, kind: Kind) -> Vec<&Var> {
@@ -1355,14 +1376,27 @@ impl Harness {
                 })?;
             }
             Op::DirectionalDerivative(n) => {
-                // providesDirectionalDerivative = false: only the empty call works.
+                // The first output with respect to the first input: computed
+                // when the FMU declares providesDirectionalDerivative.
                 let n = *n;
+                let desc = &self.spec.desc;
                 let expect = self.sequence(
                     "fmi2GetDirectionalDerivative",
-                    if n == 0 { Self::ok() } else { Self::error() },
+                    if n == 0 {
+                        Self::ok()
+                    } else if desc.provides_directional_derivative {
+                        Expect::OkOrPhysical
+                    } else {
+                        Self::error()
+                    },
                 );
-                let (unknown, known, seed, mut out) = ([1u32], [1u32], [1.0], [0.0]);
-                self.call("fmi2GetDirectionalDerivative", expect, |s| unsafe {
+                let (unknown, known, seed, mut out) = (
+                    [desc.first("output").vr],
+                    [desc.first("input").vr],
+                    [1.0],
+                    [f64::NAN],
+                );
+                let status = self.call("fmi2GetDirectionalDerivative", expect, |s| unsafe {
                     // SAFETY: arrays of n elements, or NULL for n = 0.
                     if n == 0 {
                         (fmi().fmi2GetDirectionalDerivative)(
@@ -1386,16 +1420,26 @@ impl Harness {
                         )
                     }
                 })?;
+                if n > 0 && status == OK && !out[0].is_finite() {
+                    return Err(self.fail(format!("fmi2GetDirectionalDerivative gave {}", out[0])));
+                }
             }
             Op::OutputDerivatives(n) => {
-                // maxOutputDerivativeOrder = 0: only the empty call works.
+                // The first output's first derivative.
                 let n = *n;
+                let desc = &self.spec.desc;
                 let expect = self.sequence(
                     "fmi2GetRealOutputDerivatives",
-                    if n == 0 { Self::ok() } else { Self::error() },
+                    if n == 0 {
+                        Self::ok()
+                    } else if desc.max_output_derivative_order >= 1 {
+                        Expect::OkOrPhysical
+                    } else {
+                        Self::error()
+                    },
                 );
-                let (vrs, orders, mut out) = ([3u32], [1 as c_int], [0.0]);
-                self.call("fmi2GetRealOutputDerivatives", expect, |s| unsafe {
+                let (vrs, orders, mut out) = ([desc.first("output").vr], [1 as c_int], [f64::NAN]);
+                let status = self.call("fmi2GetRealOutputDerivatives", expect, |s| unsafe {
                     // SAFETY: arrays of n elements, or NULL for n = 0.
                     if n == 0 {
                         (fmi().fmi2GetRealOutputDerivatives)(s.c, null(), 0, null(), null_mut())
@@ -1409,6 +1453,9 @@ impl Harness {
                         )
                     }
                 })?;
+                if n > 0 && status == OK && !out[0].is_finite() {
+                    return Err(self.fail(format!("fmi2GetRealOutputDerivatives gave {}", out[0])));
+                }
             }
             Op::DebugLogging(on, picks, null_array) => {
                 let mut names: Vec<Option<CString>> = Vec::new();

@@ -189,10 +189,10 @@ fn model_variables_match_the_runtime_table_and_start_values() {
     for (flag, value) in [
         ("canHandleVariableCommunicationStepSize", "true"),
         ("canInterpolateInputs", "true"),
-        ("maxOutputDerivativeOrder", "0"),
+        ("maxOutputDerivativeOrder", "1"),
         ("canGetAndSetFMUstate", "true"),
         ("canSerializeFMUstate", "true"),
-        ("providesDirectionalDerivative", "false"),
+        ("providesDirectionalDerivative", "true"),
         ("canBeInstantiatedOnlyOncePerProcess", "false"),
     ] {
         assert_eq!(cs.attr(flag), Some(value), "CoSimulation {flag}");
@@ -580,6 +580,35 @@ fn every_model_description_declares_its_units_categories_and_hashes_to_its_guid(
                 .collect()
         });
         assert_eq!(listed, outputs, "{id}: ModelStructure/Outputs");
+
+        // The runtime answers directional derivatives from its table's
+        // dependencies, so they must be the XML's.
+        let table = model.variables;
+        for unknown in structure.child("Outputs").unwrap().children("Unknown") {
+            let row = &table[number(unknown.required("index")) as usize - 1];
+            let listed: Vec<u32> = indices(unknown.attr("dependencies"))
+                .into_iter()
+                .map(|k| number(variables[k - 1].required("valueReference")) as u32)
+                .collect();
+            assert_eq!(listed, row.depends_on, "{id}: dependencies of {}", row.name);
+        }
+        let caps = model.info.capabilities;
+        let cs = root.only("CoSimulation");
+        assert_eq!(
+            cs.required("providesDirectionalDerivative"),
+            caps.provides_directional_derivative.to_string(),
+            "{id}"
+        );
+        assert_eq!(
+            cs.required("canInterpolateInputs"),
+            caps.can_interpolate_inputs.to_string(),
+            "{id}"
+        );
+        assert_eq!(
+            number(cs.required("maxOutputDerivativeOrder")) as u32,
+            caps.max_output_derivative_order,
+            "{id}"
+        );
 
         let experiment = root.only("DefaultExperiment");
         assert!(number(experiment.required("startTime")) < number(experiment.required("stopTime")));

@@ -470,6 +470,137 @@ impl<M: Model + Clone> Instance<M> {
         Ok(())
     }
 
+    /// A Real output, for the derivative calls (FMI 2.0 CS: their unknowns are outputs).
+    fn real_output(vr: u32) -> Result<(usize, &'static VariableInfo), String> {
+        let (index, info) = Self::lookup(VariableType::Real, vr)?;
+        if info.causality != Causality::Output {
+            return Err(format!("{} is not an output", Self::describe(info)));
+        }
+        Ok((index, info))
+    }
+
+    /// Outputs are up to date with the inputs, except in the Error state,
+    /// where the last good values stand (as for the getters).
+    fn calculate_unless_error(&mut self) -> Result<(), String> {
+        if self.state == FmiState::Error {
+            Ok(())
+        } else {
+            self.calculate()
+        }
+    }
+
+    /// `dvUnknown = (∂outputs/∂inputs) dvKnown` at the current point (FMI 2.0
+    /// section 2.1.9: in Co-Simulation the unknowns are outputs and the knowns
+    /// inputs). The ModelStructure's dependencies decide the structural zeros,
+    /// the model gives the rest analytically.
+    fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<Status, String> {
+        if !M::INFO.capabilities.provides_directional_derivative {
+            if unknowns.is_empty() {
+                return Ok(Status::Ok);
+            }
+            return Err(
+                "providesDirectionalDerivative is false: this FMU gives no directional derivatives"
+                    .into(),
+            );
+        }
+        Self::check_counts(knowns.len(), seed.len())?;
+        Self::check_counts(unknowns.len(), out.len())?;
+        let mut inputs = Vec::with_capacity(knowns.len());
+        for (&vr, &direction) in knowns.iter().zip(seed) {
+            let (index, info) = Self::lookup(VariableType::Real, vr)?;
+            if info.causality != Causality::Input {
+                return Err(format!(
+                    "{} is not an input: the knowns of a Co-Simulation directional derivative are inputs",
+                    Self::describe(info)
+                ));
+            }
+            if !direction.is_finite() {
+                return Err(format!(
+                    "seed {direction} for {} refused: seeds must be finite",
+                    Self::describe(info)
+                ));
+            }
+            inputs.push((index, info.value_reference, direction));
+        }
+        let mut outputs = Vec::with_capacity(unknowns.len());
+        for &vr in unknowns {
+            outputs.push(Self::real_output(vr)?);
+        }
+        self.calculate_unless_error()?;
+        let mut results = Vec::with_capacity(outputs.len());
+        for (output, info) in outputs {
+            let mut sum = 0.0;
+            for &(input, input_vr, direction) in &inputs {
+                if direction != 0.0 && info.depends_on.contains(&input_vr) {
+                    sum += self
+                        .model
+                        .output_partial(&self.vars, self.time, output, input)?
+                        * direction;
+                }
+            }
+            if !sum.is_finite() {
+                return Err(format!(
+                    "the directional derivative of {} is not finite ({sum})",
+                    Self::describe(info)
+                ));
+            }
+            results.push(sum);
+        }
+        out.copy_from_slice(&results);
+        Ok(Status::Ok)
+    }
+
+    /// First derivatives of outputs at the current communication point.
+    fn output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &mut [f64],
+    ) -> Result<Status, String> {
+        let max_order = M::INFO.capabilities.max_output_derivative_order;
+        if max_order == 0 {
+            if vrs.is_empty() {
+                return Ok(Status::Ok);
+            }
+            return Err(
+                "maxOutputDerivativeOrder is 0: this FMU gives no output derivatives".into(),
+            );
+        }
+        Self::check_counts(vrs.len(), orders.len())?;
+        Self::check_counts(vrs.len(), values.len())?;
+        let mut outputs = Vec::with_capacity(vrs.len());
+        for (&vr, &order) in vrs.iter().zip(orders) {
+            let (index, info) = Self::real_output(vr)?;
+            if order < 1 || order as u32 > max_order {
+                return Err(format!(
+                    "derivative order {order} of {}: maxOutputDerivativeOrder is {max_order}",
+                    Self::describe(info)
+                ));
+            }
+            outputs.push((index, info));
+        }
+        self.calculate_unless_error()?;
+        let mut results = Vec::with_capacity(outputs.len());
+        for (index, info) in outputs {
+            let rate = self.model.output_derivative(&self.vars, self.time, index)?;
+            if !rate.is_finite() {
+                return Err(format!(
+                    "the time derivative of {} is not finite ({rate})",
+                    Self::describe(info)
+                ));
+            }
+            results.push(rate);
+        }
+        values.copy_from_slice(&results);
+        Ok(Status::Ok)
+    }
+
     fn set_values<T: Copy>(
         &mut self,
         kind: VariableType,
@@ -981,13 +1112,7 @@ impl<M: Model + Clone> Api for Instance<M> {
         self.run(
             Call::GetDirectionalDerivative,
             || format!("unknowns={unknowns:?}, knowns={knowns:?}, seed={seed:?}"),
-            |_| {
-                if unknowns.is_empty() {
-                    return Ok(Status::Ok);
-                }
-                let _ = (knowns, out);
-                Err("providesDirectionalDerivative is false: this FMU gives no directional derivatives".into())
-            },
+            |s| s.directional_derivative(unknowns, knowns, seed, out),
         )
     }
 
@@ -1048,13 +1173,7 @@ impl<M: Model + Clone> Api for Instance<M> {
         self.run(
             Call::GetRealOutputDerivatives,
             || format!("vr={vrs:?}, order={orders:?}"),
-            |_| {
-                if vrs.is_empty() {
-                    return Ok(Status::Ok);
-                }
-                let _ = values;
-                Err("maxOutputDerivativeOrder is 0: this FMU gives no output derivatives".into())
-            },
+            |s| s.output_derivatives(vrs, orders, values),
         )
     }
 

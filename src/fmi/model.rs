@@ -3,7 +3,7 @@
 //! runtime (`instance.rs`) has already checked every access and argument.
 
 use super::state::{StateError, StateReader, StateWriter};
-use super::variables::VariableStore;
+use super::variables::{Capabilities, VariableStore};
 
 /// Identity of a model, generated from its declaration.
 #[derive(Clone, Copy, Debug)]
@@ -13,6 +13,7 @@ pub struct ModelInfo {
     pub model_description_xml: &'static str,
     /// documentation/index.html of the FMU.
     pub documentation_html: &'static str,
+    pub capabilities: Capabilities,
 }
 
 /// Collects model events (e.g. branch switches) for the `logEvents` category;
@@ -70,6 +71,35 @@ pub trait Model: Send + 'static {
     fn set_input_derivative(&mut self, index: usize, value: f64) -> Result<(), String> {
         let _ = (index, value);
         Err("this model does not interpolate inputs".into())
+    }
+
+    /// `∂output/∂input` at the current communication point, for an output and
+    /// a Real input it depends on directly (the declaration's `depends_on`;
+    /// the runtime answers 0 for the other pairs). Discrete state, such as a
+    /// hysteresis branch, is held. Asked only when the model declares
+    /// `providesDirectionalDerivative`.
+    fn output_partial(
+        &self,
+        vars: &Self::Variables,
+        time: f64,
+        output: usize,
+        input: usize,
+    ) -> Result<f64, String> {
+        let _ = (vars, time, output, input);
+        Err("this model gives no directional derivatives".into())
+    }
+
+    /// First time derivative of the Real output at `output` at the current
+    /// communication point, the inputs following the derivatives set for them.
+    /// Asked only when the model declares `maxOutputDerivativeOrder >= 1`.
+    fn output_derivative(
+        &self,
+        vars: &Self::Variables,
+        time: f64,
+        output: usize,
+    ) -> Result<f64, String> {
+        let _ = (vars, time, output);
+        Err("this model gives no output derivatives".into())
     }
 
     /// Writes the hidden state (the variables are saved by the runtime).

@@ -9,7 +9,7 @@
 use std::fmt;
 
 pub const MAGIC: &[u8; 8] = b"MRFMUSTA";
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const END_MARKER: u32 = 0x454e_4421;
 
 #[derive(Debug, Clone, PartialEq)]

@@ -46,6 +46,18 @@ pub struct VariableInfo {
     pub min: f64,
     pub max: f64,
     pub unit: Option<&'static str>,
+    /// For an output, the value references of the inputs it depends on
+    /// directly (the ModelStructure's dependencies); empty otherwise.
+    pub depends_on: &'static [u32],
+}
+
+/// The optional FMI 2.0 Co-Simulation capabilities a model declares, as its
+/// modelDescription.xml states them.
+#[derive(Clone, Copy, Debug)]
+pub struct Capabilities {
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub provides_directional_derivative: bool,
 }
 
 /// The generated per-model struct of variable values. Indices are positions in

@@ -33,9 +33,11 @@ pub mod quarter_car;
 
 use crate::fmi::instance::{Api, Instance, LogSink};
 use crate::fmi::model::{Model, ModelInfo};
+use crate::fmi::variables::VariableInfo;
 
 pub struct Registered {
     pub info: ModelInfo,
+    pub variables: &'static [VariableInfo],
     pub new_instance: fn(&str, bool, LogSink) -> Box<dyn Api>,
 }
 
@@ -46,10 +48,12 @@ fn new_instance<M: Model + Clone>(name: &str, logging_on: bool, sink: LogSink) -
 pub const MODELS: &[Registered] = &[
     Registered {
         info: mr_damper::MrDamper::INFO,
+        variables: &mr_damper::VARIABLES,
         new_instance: new_instance::<mr_damper::MrDamper>,
     },
     Registered {
         info: quarter_car::QuarterCarModel::INFO,
+        variables: &quarter_car::VARIABLES,
         new_instance: new_instance::<quarter_car::QuarterCarModel>,
     },
 ];

@@ -20,7 +20,9 @@
 use crate::fmi::model::{Events, Model, ModelInfo};
 use crate::fmi::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::{Branch, DamperParameters, damper_force};
-use crate::physics::peak_velocity::{PeakVelocityFilter, instantaneous_peak_velocity};
+use crate::physics::peak_velocity::{
+    PeakVelocityFilter, instantaneous_peak_velocity, instantaneous_peak_velocity_with_partials,
+};
 
 mod declaration {
     include!(concat!(env!("OUT_DIR"), "/mr_damper_declaration.rs"));
@@ -49,6 +51,9 @@ pub struct MrDamper {
     last: Option<(Point, f64)>,
     /// dv/dt supplied by the importer for the current communication point.
     velocity_derivative: Option<f64>,
+    /// di/dt supplied by the importer for the current communication point;
+    /// only the output derivatives use it (the force takes `i` at the point).
+    current_derivative: Option<f64>,
 }
 
 /// The damper parameters as eqs. 1-5 use them.
@@ -136,6 +141,76 @@ impl MrDamper {
     }
 }
 
+/// How the point's peak velocity and force respond, at fixed discrete state.
+struct Sensitivity {
+    force: crate::physics::mr_damper::DamperForce,
+    /// `dv_m/dv` through the displacement, the acceleration and the filter.
+    peak_velocity_dvelocity: f64,
+    /// `dv_m/dt` at the point.
+    peak_velocity_rate: f64,
+    /// `dv/dt` at the point: the supplied derivative, else the acceleration
+    /// the damper itself uses (the change of `v` across the last step).
+    velocity_rate: f64,
+}
+
+impl MrDamper {
+    /// The chain from `v` at the point to `v_m`: the stroke adds `dx/dv` (the
+    /// weight of the end value in the quadrature), the backward-difference
+    /// acceleration `1/h`, and the filter the weight of its input at the end of
+    /// the step.
+    fn sensitivity(&self, vars: &Variables, p: &Point) -> Sensitivity {
+        let (displacement_dv, acceleration_dv, end_weight, raw_rate) = match &self.last {
+            None => {
+                let steady = !vars.filter || vars.filter_start_steady;
+                (0.0, 0.0, if steady { 1.0 } else { 0.0 }, 0.0)
+            }
+            Some((last, h)) => {
+                let h = *h;
+                let displacement_dv = match (last.velocity_derivative, p.velocity_derivative) {
+                    (Some(_), None) => h / 3.0,
+                    (None, Some(_)) => 2.0 * h / 3.0,
+                    _ => 0.5 * h,
+                };
+                let acceleration_dv = if p.velocity_derivative.is_some() {
+                    0.0
+                } else {
+                    1.0 / h
+                };
+                let end_weight = if vars.filter {
+                    PeakVelocityFilter::end_input_weight(
+                        PeakVelocityFilter::angular_cutoff(vars.f_c),
+                        h,
+                    )
+                } else {
+                    1.0
+                };
+                let raw_rate = (p.raw_peak_velocity - last.raw_peak_velocity) / h;
+                (displacement_dv, acceleration_dv, end_weight, raw_rate)
+            }
+        };
+        let (_, raw_dx, raw_dv, raw_da) =
+            instantaneous_peak_velocity_with_partials(p.displacement, p.velocity, p.acceleration);
+        let raw_dvelocity = raw_dx * displacement_dv + raw_dv + raw_da * acceleration_dv;
+        let (peak_velocity, peak_velocity_rate) = if vars.filter {
+            (p.filter.value, p.filter.rate)
+        } else {
+            (p.raw_peak_velocity, raw_rate)
+        };
+        Sensitivity {
+            force: damper_force(
+                &parameters(vars),
+                p.velocity,
+                vars.i,
+                peak_velocity,
+                p.branch,
+            ),
+            peak_velocity_dvelocity: end_weight * raw_dvelocity,
+            peak_velocity_rate,
+            velocity_rate: p.velocity_derivative.unwrap_or(p.acceleration),
+        }
+    }
+}
+
 fn branch_code(branch: Branch) -> u8 {
     match branch {
         Branch::Accelerating => 1,
@@ -182,12 +257,14 @@ impl Model for MrDamper {
         guid: GUID,
         model_description_xml: MODEL_DESCRIPTION_XML,
         documentation_html: DOCUMENTATION_HTML,
+        capabilities: declaration::CAPABILITIES,
     };
 
     fn new() -> Self {
         Self {
             last: None,
             velocity_derivative: None,
+            current_derivative: None,
         }
     }
 
@@ -256,7 +333,53 @@ impl Model for MrDamper {
         }
         self.last = Some((point, h));
         self.velocity_derivative = None;
+        self.current_derivative = None;
         Ok(())
+    }
+
+    fn output_partial(
+        &self,
+        vars: &Variables,
+        _time: f64,
+        output: usize,
+        input: usize,
+    ) -> Result<f64, String> {
+        let sensitivity = self.sensitivity(vars, &self.point(vars));
+        let force = &sensitivity.force;
+        let dvm_dv = sensitivity.peak_velocity_dvelocity;
+        Ok(
+            match (
+                VARIABLES[output].value_reference,
+                VARIABLES[input].value_reference,
+            ) {
+                (vr::F, vr::V) => force.dforce_dvelocity + force.dforce_dpeak_velocity * dvm_dv,
+                (vr::F, vr::I) => force.dforce_dcurrent,
+                (vr::V_M, vr::V) => dvm_dv,
+                _ => 0.0,
+            },
+        )
+    }
+
+    /// Along the inputs' supplied derivatives, or else `v` changing at the
+    /// damper's own acceleration and `i` held (as the model holds it).
+    fn output_derivative(
+        &self,
+        vars: &Variables,
+        _time: f64,
+        output: usize,
+    ) -> Result<f64, String> {
+        let sensitivity = self.sensitivity(vars, &self.point(vars));
+        let force = &sensitivity.force;
+        match VARIABLES[output].value_reference {
+            vr::F => Ok(force.dforce_dvelocity * sensitivity.velocity_rate
+                + force.dforce_dcurrent * self.current_derivative.unwrap_or(0.0)
+                + force.dforce_dpeak_velocity * sensitivity.peak_velocity_rate),
+            vr::V_M => Ok(sensitivity.peak_velocity_rate),
+            _ => Err(format!(
+                "{} has no time derivative here",
+                VARIABLES[output].name
+            )),
+        }
     }
 
     fn set_input_derivative(&mut self, index: usize, value: f64) -> Result<(), String> {
@@ -265,11 +388,13 @@ impl Model for MrDamper {
                 self.velocity_derivative = Some(value);
                 Ok(())
             }
-            // `i` is a continuous input too, and canInterpolateInputs is true,
-            // so a master may supply its derivative. No hidden state depends on
-            // the current between communication points (the force uses `i` at
-            // the point only), so interpolating it changes nothing: accepted.
-            vr::I => Ok(()),
+            // No hidden state depends on the current between communication
+            // points (the force uses `i` at the point only); its derivative
+            // only enters df/dt.
+            vr::I => {
+                self.current_derivative = Some(value);
+                Ok(())
+            }
             _ => Err(format!("{} takes no derivative", VARIABLES[index].name)),
         }
     }
@@ -281,6 +406,7 @@ impl Model for MrDamper {
             out.f64(*h);
         }
         out.option_f64(self.velocity_derivative);
+        out.option_f64(self.current_derivative);
     }
 
     fn restore(&mut self, input: &mut StateReader) -> Result<(), StateError> {
@@ -295,6 +421,7 @@ impl Model for MrDamper {
             None
         };
         self.velocity_derivative = input.option_f64()?;
+        self.current_derivative = input.option_f64()?;
         Ok(())
     }
 }

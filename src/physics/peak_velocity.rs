@@ -17,6 +17,27 @@ pub fn instantaneous_peak_velocity(displacement: f64, velocity: f64, acceleratio
     clamped.sqrt()
 }
 
+/// Eq. 6 with its partial derivatives `(v_m, dv_m/dx, dv_m/dv, dv_m/da)`; where the clamp
+/// holds `v_m` at 0 the partials are 0 (the derivative from inside the clamp).
+pub fn instantaneous_peak_velocity_with_partials(
+    displacement: f64,
+    velocity: f64,
+    acceleration: f64,
+) -> (f64, f64, f64, f64) {
+    let value = instantaneous_peak_velocity(displacement, velocity, acceleration);
+    if value > 0.0 {
+        let half_over = 0.5 / value;
+        (
+            value,
+            -acceleration * half_over,
+            2.0 * velocity * half_over,
+            -displacement * half_over,
+        )
+    } else {
+        (value, 0.0, 0.0, 0.0)
+    }
+}
+
 /// State of `H(s) = 1 / (s/wc + 1)^2` (critically damped second-order low-pass, unit DC
 /// gain), i.e. of `y'' + 2 wc y' + wc^2 y = wc^2 u`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -124,12 +145,80 @@ impl PeakVelocityFilter {
             - wc * rise * (integrals.first_over_q - integrals.second_over_q);
         Self { value, rate }
     }
+
+    /// `∂value/∂input_end` of [`advanced`](Self::advanced): how much the filter's output
+    /// after a step moves with the input at the step's end (the state and the input at the
+    /// start held). Of order `(wc h)^2 / 3` for short steps: the filter lets a change of
+    /// its input through only by integrating it twice.
+    pub fn end_input_weight(angular_cutoff: f64, h: f64) -> f64 {
+        if h == 0.0 {
+            return 0.0;
+        }
+        let integrals = RampIntegrals::new(angular_cutoff * h);
+        integrals.first - integrals.second_over_q
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::f64::consts::{PI, TAU};
+
+    #[test]
+    fn eq6_partials_match_central_differences() {
+        for &(x, v, a) in &[(0.01, 0.2, -3.0), (-0.02, -0.1, 5.0), (0.004, 0.0, -40.0)] {
+            let (value, d_x, d_v, d_a) = instantaneous_peak_velocity_with_partials(x, v, a);
+            assert_eq!(value, instantaneous_peak_velocity(x, v, a));
+            let eq6 = |x, v, a| instantaneous_peak_velocity(x, v, a);
+            let central = |f: &dyn Fn(f64) -> f64, at: f64| {
+                let step = 1e-6 * at.abs().max(1e-3);
+                (f(at + step) - f(at - step)) / (2.0 * step)
+            };
+            let expect = [
+                central(&|x| eq6(x, v, a), x),
+                central(&|v| eq6(x, v, a), v),
+                central(&|a| eq6(x, v, a), a),
+            ];
+            for (got, want) in [d_x, d_v, d_a].into_iter().zip(expect) {
+                assert_close(got, want, 1e-7 * want.abs().max(1.0), "eq. 6 partial");
+            }
+        }
+        // Inside the clamp nothing moves.
+        assert_eq!(
+            instantaneous_peak_velocity_with_partials(0.01, 0.0, 1.0),
+            (0.0, 0.0, 0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn end_input_weight_is_the_exact_sensitivity() {
+        // advanced() is linear in input_end, so a difference quotient is exact up to
+        // rounding, for any step size.
+        let state = PeakVelocityFilter {
+            value: 0.3,
+            rate: -2.0,
+        };
+        for &(wc, h) in &[(31.4, 1e-3), (31.4, 0.2), (TAU * 5.0, 1e-6), (100.0, 0.5)] {
+            let weight = PeakVelocityFilter::end_input_weight(wc, h);
+            let delta = 1e-3;
+            let moved = state.advanced(wc, 0.2, 0.25 + delta, h).value
+                - state.advanced(wc, 0.2, 0.25, h).value;
+            assert_close(
+                weight,
+                moved / delta,
+                1e-12_f64.max(1e-9 * weight),
+                "weight",
+            );
+            // The closed form of first - second/q: 1 - e^{-q}(1 + q) - (2 - e^{-q}(2 + 2q + q^2))/q.
+            let q: f64 = wc * h;
+            if q > 1e-2 {
+                let d = (-q).exp();
+                let closed = 1.0 - d * (1.0 + q) - (2.0 - d * (2.0 + 2.0 * q + q * q)) / q;
+                assert_close(weight, closed, 1e-12, "closed form");
+            }
+        }
+        assert_eq!(PeakVelocityFilter::end_input_weight(10.0, 0.0), 0.0);
+    }
 
     fn assert_close(actual: f64, expected: f64, tolerance: f64, what: &str) {
         assert!(

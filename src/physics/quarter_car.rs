@@ -27,7 +27,9 @@ use crate::physics::mr_damper::{
     Branch, CurrentFactors, DamperParameters, current_factors, current_offsets,
     damper_force_from_factors, damper_force_value,
 };
-use crate::physics::peak_velocity::instantaneous_peak_velocity;
+use crate::physics::peak_velocity::{
+    instantaneous_peak_velocity, instantaneous_peak_velocity_with_partials,
+};
 use crate::solver::{MAX_EVENTS, System};
 use nalgebra::{SMatrix, SVector};
 
@@ -378,23 +380,12 @@ impl QuarterCar {
             Mode::Locked { branch } => {
                 let a = tire_force / self.total_mass();
                 let force = self.sprung_mass * a + self.suspension_stiffness * (y[X_S] - y[X_U]);
-                let on = self.forces(y, branch, Side::Compression, 0.0);
-                let off = self.forces(y, branch, Side::Rebound, 0.0);
-                let (f_on, f_off, i_on) = if on.on {
-                    (on.force, off.force, on.current)
-                } else {
-                    (off.force, on.force, off.current)
-                };
-                let weight = if (f_on - f_off).abs() > 0.0 {
-                    ((force - f_off) / (f_on - f_off)).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
+                let duty = self.duty(y, branch, force);
                 Evaluation {
                     sprung_acceleration: a,
                     unsprung_acceleration: a,
                     damper_force: force,
-                    current: weight * i_on,
+                    current: duty.weight * duty.on_current,
                     control_state: ControlState::Locked,
                     raw_peak_velocity: 0.0,
                     tire_force,
@@ -607,6 +598,178 @@ impl System<STATES> for QuarterCar {
                 };
                 *mode = Mode::Moving { branch, side };
             }
+        }
+    }
+}
+
+/// The partial derivatives of an [`Evaluation`]'s quantities with respect to
+/// one road input at the tire (its displacement or its velocity), the state
+/// and the mode held: what a master coupling the car to a road or tire model
+/// needs, since these quantities feel the road without delay.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RoadSensitivity {
+    pub sprung_acceleration: f64,
+    pub unsprung_acceleration: f64,
+    pub damper_force: f64,
+    pub current: f64,
+    pub raw_peak_velocity: f64,
+    pub tire_force: f64,
+}
+
+/// Time derivatives at one point, the mode held and the road following its
+/// own rates: for a master that extrapolates the outputs over its step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvaluationRates {
+    /// `dy/dt`.
+    pub state: State,
+    pub sprung_jerk: f64,
+    pub unsprung_jerk: f64,
+    pub damper_force: f64,
+    pub current: f64,
+    pub raw_peak_velocity: f64,
+    pub tire_force: f64,
+    /// `dx_i/dt` of the road displacement.
+    pub road_displacement: f64,
+}
+
+/// While locked, the switch's duty cycle: `(weight, on-current, f_on, f_off,
+/// the on side)`; the current is `weight * on-current`.
+struct Duty {
+    weight: f64,
+    on_current: f64,
+    on_force: f64,
+    off_force: f64,
+    on_side: Side,
+}
+
+impl QuarterCar {
+    fn duty(&self, y: &State, branch: Branch, force: f64) -> Duty {
+        let compression = self.forces(y, branch, Side::Compression, 0.0);
+        let rebound = self.forces(y, branch, Side::Rebound, 0.0);
+        let (on, off, on_side) = if compression.on {
+            (compression, rebound, Side::Compression)
+        } else {
+            (rebound, compression, Side::Rebound)
+        };
+        let weight = if (on.force - off.force).abs() > 0.0 {
+            ((force - off.force) / (on.force - off.force)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        Duty {
+            weight,
+            on_current: on.current,
+            on_force: on.force,
+            off_force: off.force,
+            on_side,
+        }
+    }
+
+    /// `[d/dx_i, d/dv_i]` of the evaluation at `(t, y)` in `mode`.
+    pub fn road_sensitivities(&self, mode: &Mode, t: f64, y: &State) -> [RoadSensitivity; 2] {
+        // The tire force -c_t (v_u - v_i) - k_t (x_u - x_i).
+        let tire = [self.tire_stiffness, self.tire_damping];
+        match *mode {
+            Mode::Moving { .. } => {
+                let e = self.evaluate(mode, t, y);
+                let x = y[X_U] - y[X_S];
+                let v = y[V_U] - y[V_S];
+                let a = e.unsprung_acceleration - e.sprung_acceleration;
+                let (_, _, _, raw_da) = instantaneous_peak_velocity_with_partials(x, v, a);
+                tire.map(|d_tire| RoadSensitivity {
+                    unsprung_acceleration: d_tire / self.unsprung_mass,
+                    raw_peak_velocity: raw_da * d_tire / self.unsprung_mass,
+                    tire_force: d_tire,
+                    ..RoadSensitivity::default()
+                })
+            }
+            Mode::Locked { branch } => {
+                let e = self.evaluate(mode, t, y);
+                let duty = self.duty(y, branch, e.damper_force);
+                let interior = duty.weight > 0.0 && duty.weight < 1.0;
+                tire.map(|d_tire| {
+                    let d_a = d_tire / self.total_mass();
+                    let d_force = self.sprung_mass * d_a;
+                    RoadSensitivity {
+                        sprung_acceleration: d_a,
+                        unsprung_acceleration: d_a,
+                        damper_force: d_force,
+                        current: if interior {
+                            duty.on_current * d_force / (duty.on_force - duty.off_force)
+                        } else {
+                            0.0
+                        },
+                        raw_peak_velocity: 0.0,
+                        tire_force: d_tire,
+                    }
+                })
+            }
+        }
+    }
+
+    /// Time derivatives at `(t, y)` in `mode`: `d2y/dt2 = J dy/dt + df/dt`
+    /// from the analytic Jacobian, and the forces from Newton's law.
+    pub fn evaluation_rates(&self, mode: &Mode, t: f64, y: &State) -> EvaluationRates {
+        let e = self.evaluate(mode, t, y);
+        let rate = self.rhs(mode, t, y);
+        let (jacobian, explicit) = self.jacobian(mode, t, y);
+        let second = jacobian * rate + explicit;
+        let (_, dx_i, _, a_i) = self.road.with_rates(t);
+        let (sprung_jerk, unsprung_jerk) = (second[V_S], second[V_U]);
+        // m_s a_s = -k_s (x_s - x_u) + f, in both modes.
+        let damper_force =
+            self.sprung_mass * sprung_jerk + self.suspension_stiffness * (y[V_S] - y[V_U]);
+        let tire_force =
+            -self.tire_damping * (rate[V_U] - a_i) - self.tire_stiffness * (y[V_U] - dx_i);
+        let (raw_peak_velocity, current) = match *mode {
+            Mode::Moving { side, .. } => {
+                let x = y[X_U] - y[X_S];
+                let v = y[V_U] - y[V_S];
+                let a = rate[V_U] - rate[V_S];
+                let (_, raw_dx, raw_dv, raw_da) =
+                    instantaneous_peak_velocity_with_partials(x, v, a);
+                let raw = raw_dx * v + raw_dv * a + raw_da * (unsprung_jerk - sprung_jerk);
+                let (_, _, dcurrent) = self.current(y[V_S], side);
+                (raw, dcurrent * rate[V_S])
+            }
+            Mode::Locked { branch } => {
+                let duty = self.duty(y, branch, e.damper_force);
+                let (_, _, don_current) = self.current(y[V_S], duty.on_side);
+                let on_current_rate = don_current * rate[V_S];
+                let weight_rate = if duty.weight > 0.0 && duty.weight < 1.0 {
+                    // v stays 0, so the two forces move with v_s (through the
+                    // current) and v_m only.
+                    let side_rate = |side: Side| {
+                        let f = self.forces(y, branch, side, 0.0);
+                        f.dforce_dsprung_velocity * rate[V_S]
+                            + f.dforce_dpeak_velocity * rate[PEAK_VELOCITY]
+                    };
+                    let off_side = match duty.on_side {
+                        Side::Compression => Side::Rebound,
+                        Side::Rebound => Side::Compression,
+                    };
+                    let (on_rate, off_rate) = (side_rate(duty.on_side), side_rate(off_side));
+                    let span = duty.on_force - duty.off_force;
+                    (damper_force - off_rate) / span
+                        - (e.damper_force - duty.off_force) * (on_rate - off_rate) / (span * span)
+                } else {
+                    0.0
+                };
+                (
+                    0.0,
+                    weight_rate * duty.on_current + duty.weight * on_current_rate,
+                )
+            }
+        };
+        EvaluationRates {
+            state: rate,
+            sprung_jerk,
+            unsprung_jerk,
+            damper_force,
+            current,
+            raw_peak_velocity,
+            tire_force,
+            road_displacement: dx_i,
         }
     }
 }

@@ -29,5 +29,10 @@ cat target/tmp/fuzz-*.txt
 step "memory check: valgrind and AddressSanitizer (tests/memory_check.sh)"
 tests/memory_check.sh
 
+step "second importer: build tests/importers/rust_fmi (the fmi crate; installs libclang-dev if missing)"
+(cd tests/importers/rust_fmi && cargo fmt --check)
+RUST_FMI_RUN="$(tests/importers/rust_fmi/run.sh)"
+export RUST_FMI_RUN
+
 step "fmpy tests"
 .venv/bin/python -m pytest tests/python -q

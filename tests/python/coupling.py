@@ -12,17 +12,38 @@ explicit (`run_explicit`)
     damper's outputs at t_k depend only on its inputs at t_k and its state committed at t_k, this
     is the same as Gauss-Seidel with the damper first. The chassis holds f_k over the step.
 
-linearly implicit (`run_implicit`)
-    As explicit, but the force held over the step is the damper's force at the *end* of the step,
-    linearized at t_k:  F = f_k + c (v_{k+1} - v_k),  c = df/dv from the damper's directional
-    derivative (fmi2GetDirectionalDerivative(f; v)). The chassis is linear in its force input, so
-    v_{k+1}(F) = v_pred + S (F - f_k), where v_pred is the chassis' v_rel after a step with f_k and
-    S = dv_{k+1}/dF its sensitivity over one step. Solving the linear equation gives
-        F = f_k + c (v_pred - v_k) / (1 - c S).
-    v_pred comes from a trial step of the chassis that is rolled back with fmi2GetFMUstate /
-    fmi2SetFMUstate; S from two such trial steps (once per step size: the chassis is linear and
-    time invariant; for a nonlinear chassis one would probe at every step). For f = c v against
-    a free mass m this is the backward-Euler step v_{k+1} = v_k / (1 + c h / m): stable for any h.
+implicit, end-of-step force (`run_implicit`, the recommended one)
+    Backward Euler on the coupling: the force held over [t_k, t_{k+1}] is the damper's force at
+    the *end* of the step, F = f(v_{k+1}, i(v_{k+1})), with the skyhook current evaluated there too.
+    Order: the damper steps first (its outputs at t_{k+1} are then functions of the inputs set at
+    t_{k+1}, so the master may iterate on them); the chassis is linear in its held force, so one
+    rolled-back trial step with the last force F_{k-1} gives v_pred, v_s_pred and
+        v_{k+1}(F) = v_pred + S (F - F_{k-1}),   v_s,{k+1}(F) = v_s_pred + S_s (F - F_{k-1})
+    (S, S_s from two trial steps, once per step size). The master then solves the scalar equation
+        g(V) = V - v_pred - S (f(V, i(V)) - F_{k-1}) = 0
+    for the end-of-step velocity V by Newton's method with df/dv from the damper's directional
+    derivative (each Newton step is a linearly implicit step), safeguarded by bisection. Because
+    the damper dissipates (df/dv > 0, S < 0), g increases with V except where the damper switches:
+    - the skyhook current jumps *up* in force across V = 0 (semi-active: on on the side that
+      opposes v_s). If the bracket closes on that jump, no velocity balances the force: the
+      damper is locked (discrete Filippov sliding, as QuarterCar.fmu's lock): V = 0 and the chassis
+      gets the force that holds V = 0, F = F_{k-1} - v_pred / S, which lies between the forces of
+      the two sides; the recorded current is the duty-cycle weight of an on-off switch giving F.
+    - the hysteresis branch jumps *down* in force where the damper's relay flips (V turning back
+      from its last extreme). Newton from the predicted velocity can then land on a spurious
+      sign change. So the bracket is anchored at V = v_k (where, the velocity unchanged, the relay
+      keeps its branch): g(v_k) says on which side of v_k the solution lies, and the search stays
+      on that side. Downward jumps cannot be the limit of a closing bracket, so what it converges
+      to is a root or the skyhook lock.
+    Then the chassis steps with F. Cost per step: two chassis steps and 2-6 damper evaluations
+    (fmi2SetReal, fmi2GetReal, fmi2GetDirectionalDerivative). For f = c v against a free mass m
+    this is v_{k+1} = v_k / (1 + c h / m): stable for any h, first order.
+
+linearly implicit at t_k (`run_linearized`, kept for comparison)
+    As explicit, but the force held over the step is linearized at t_k:  F = f_k + c (v_{k+1} - v_k),
+    c = df/dv(v_k, i_k), i.e. F = f_k + c (v_pred - v_k) / (1 - c S). One Newton step from the
+    start of the step, with the current of t_k: stable, but it overshoots where the step crosses
+    the steep transition of the force or the skyhook switch (see docs/COSIMULATION.md).
 
 The skyhook law is QuarterCar.fmu's eq. 8, evaluated at each communication point:
 i = min(k_sky |v_s|, i_max) while v_s (v_s - v_u) >= 0, i.e. v_s v_rel <= 0, else 0.
@@ -205,11 +226,125 @@ def run_explicit(chassis_path, damper_path, h, stop_time, road_amplitude=0.025, 
                 record_branch=record_branch, input_derivative=input_derivative)
 
 
-def run_implicit(chassis_path, damper_path, h, stop_time, road_amplitude=0.025, road_frequency=1.2, dfdv="directional",
-                 theta=1.0, input_derivative=False, record_branch=False):
-    """Linearly implicit coupling with df/dv from the damper (directional derivative or "fd")."""
+def run_linearized(chassis_path, damper_path, h, stop_time, road_amplitude=0.025, road_frequency=1.2, dfdv="directional",
+                   theta=1.0, input_derivative=False, record_branch=False):
+    """Linearly implicit coupling linearized at t_k, with df/dv from the damper (directional derivative or "fd")."""
     return _run(chassis_path, damper_path, h, stop_time, road_amplitude, road_frequency, True, dfdv, theta,
                 record_branch=record_branch, input_derivative=input_derivative)
+
+
+def _bracketed_newton(g_of, v_start, v_guess, xtol=1e-10, gtol=1e-10, maxiter=100):
+    """Zero of g (increasing but for jumps) on the side of v_start that g(v_start) points to.
+
+    g_of(V) -> (g, dg/dV). Returns (V, converged, iterations, lo, hi); converged is False when the
+    bracket [lo, hi] closed (to xtol) on a jump of g rather than on a root."""
+    lo, hi = -np.inf, np.inf
+    V, it = v_start, 0
+    while True:
+        it += 1
+        g, dg = g_of(V)
+        if abs(g) <= gtol:
+            return V, True, it, lo, hi
+        if g < 0.0:
+            lo = V
+        else:
+            hi = V
+        if hi - lo <= xtol or it >= maxiter:
+            return V, False, it, lo, hi
+        if it == 1 and lo < v_guess < hi:
+            Vn = v_guess  # the chassis' prediction with the last force, if on the right side
+        else:
+            Vn = V - g / dg if dg > 0.0 else np.nan
+        if not (lo < Vn < hi):  # Newton left the bracket: bisect (or step out of an open one)
+            if np.isfinite(lo) and np.isfinite(hi):
+                Vn = 0.5 * (lo + hi)
+            else:
+                Vn = V + (1e-3 if np.isinf(hi) else -1e-3) * max(1.0, abs(V))
+        V = Vn
+
+
+def run_implicit(chassis_path, damper_path, h, stop_time, road_amplitude=0.025, road_frequency=1.2,
+                 record_branch=True):
+    """Implicit (backward-Euler) coupling: the force held over each step is the damper's force at
+    the end of the step, found by bracketed Newton on the end-of-step velocity with df/dv from
+    fmi2GetDirectionalDerivative; skyhook current at the end of the step; discrete lock at the
+    skyhook switch. See the module docstring. info: S, S_s, Newton iterations, lock steps."""
+    n = int(round(stop_time / h))
+    cp = _Coupled(chassis_path, damper_path, road_amplitude, road_frequency, stop_time, "directional")
+    cf, df = cp.chassis.fmu, cp.damper.fmu
+    c_pred = cp.chassis.vr("v_s", "v_rel")
+    rec = np.empty((n + 1, len(RECORD)))
+    iterations, locked = np.zeros(n, dtype=int), np.zeros(n, dtype=bool)
+    t0 = _time.perf_counter()
+    try:
+        # sensitivities of (v_s, v_rel) at t + h to the force held over the step (the chassis is
+        # linear and time invariant: once per step size)
+        state = cf.getFMUstate()
+        probe = []
+        for trial in (0.0, 1000.0):
+            cf.setReal(cp.c_f, [trial])
+            cf.doStep(0.0, h)
+            probe.append(np.array(cf.getReal(c_pred)))
+            cf.setFMUstate(state)
+        cf.freeFMUstate(state)
+        S_s, S = (probe[1] - probe[0]) / 1000.0
+
+        def damper_at(V, v_s):
+            i = skyhook_current(v_s, V)
+            df.setReal(cp.d_in, [V, i])
+            f = df.getReal(cp.d_f)[0]
+            c = float(df.getDirectionalDerivative(cp.d_f, cp.d_v, [1.0])[0])
+            return f, c, i
+
+        x_s, v_s, x_u, v_u, v, a_s, a_u = cf.getReal(cp.c_out)
+        f, c, i = damper_at(v, v_s)
+        F = f
+        cf.setReal(cp.c_f, [F])
+
+        def record(k, F, i, c):
+            _, v_m = df.getReal(cp.d_fvm)
+            rec[k] = cf.getReal(cp.c_out) + [F, i, c, v_m, df.getInteger(cp.d_branch)[0] if record_branch else 0]
+
+        record(0, F, i, c)
+        for k in range(n):
+            t = k * h
+            v_k = cf.getReal(cp.c_vrel)[0]
+            state = cf.getFMUstate()  # trial step with the last force, rolled back
+            cf.doStep(t, h)
+            vs_pred, v_pred = cf.getReal(c_pred)
+            cf.setFMUstate(state)
+            cf.freeFMUstate(state)
+            df.doStep(t, h)  # the damper's outputs at t + h now follow the inputs set there
+            F_last = F
+            last = {}
+
+            def g_of(V):
+                F_V = F_last + (V - v_pred) / S  # the force that ends the step at V
+                f, c, i = damper_at(V, vs_pred + S_s * (F_V - F_last))
+                last.update(f=f, c=c, i=i)
+                return V - v_pred - S * (f - F_last), 1.0 - S * c
+
+            V, converged, iterations[k], lo, hi = _bracketed_newton(g_of, v_k, v_pred)
+            F = F_last + (V - v_pred) / S  # = f(V) at a root; the holding force on a jump
+            i, c = last["i"], last["c"]
+            if not converged:  # the bracket closed on a jump of f: the skyhook switch at V = 0
+                locked[k] = True
+                side = [damper_at(x, vs_pred + S_s * (F_last + (x - v_pred) / S - F_last)) for x in (lo, hi)]
+                (f_lo, _, i_lo), (f_hi, _, i_hi) = side
+                w = min(max((F - f_lo) / (f_hi - f_lo), 0.0), 1.0) if f_hi != f_lo else 0.5
+                i = (1.0 - w) * i_lo + w * i_hi  # duty cycle of an on-off switch that holds the lock
+            cf.setReal(cp.c_f, [F])
+            cf.doStep(t, h)
+            record(k + 1, F, i, c)
+            if not np.isfinite(rec[k + 1][:8]).all() or abs(rec[k + 1][4]) > 1e3:  # diverged
+                rec[k + 2 :] = np.nan
+                break
+    finally:
+        wall = _time.perf_counter() - t0
+        cp.free()
+    out = {name: rec[:, j] for j, name in enumerate(RECORD)}
+    info = dict(S=S, S_s=S_s, implicit=True, iterations=iterations, locked=locked)
+    return Result(h, np.arange(n + 1) * h, out, wall, info)
 
 
 # ---- the reference: QuarterCar.fmu on its built-in road ---------------------------------------

@@ -180,32 +180,49 @@ def test_explicit_stability_limit(chassis, damper, reference):
     assert H_STABLE <= h_theory * 1.1 and 2e-4 >= h_theory * 0.9
 
 
-# ---- (iv) linearly implicit coupling -------------------------------------------------------------
+# ---- (iv) implicit coupling with the damper's directional derivative -----------------------------
+
+# Convergence measure: the RMS error of the smooth states x_s, v_s, x_u over the whole 3 s (their
+# maximum also contains a step-independent 3e-3 from MRDamper's branch relay at 2.946 s, see
+# docs/COSIMULATION.md). Backward Euler is first order: the observed order between consecutive
+# halvings must lie in [0.6, 1.5] (measured 1.12, 1.01, 0.83, 1.04: switches that move by a
+# fraction of a step make single ratios scatter), and a 16-fold step reduction must cut the error
+# at least 8-fold (measured 16x).
+ORDER_RANGE = (0.6, 1.5)
 
 
 def test_implicit_coupling(chassis, damper, reference):
     ref = reference(1.2)
-    mode = dfdv_mode(damper)
+    dfdv_mode(damper)
     steps = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)
-    short, full = {}, {}
+    full, states = {}, {}
     for h in steps:
-        run = cpl.run_implicit(chassis, damper, h, RUNS[1.2], dfdv=mode)
+        run = cpl.run_implicit(chassis, damper, h, RUNS[1.2])
         # S from the chassis' trial steps agrees with the free-mass estimate -h / m_eff
         assert run.info["S"] == pytest.approx(-h / cpl.M_EFF, rel=0.05)
-        full[h] = cpl.summary(cpl.errors(run, ref))
-        first = cpl.Result(run.h, run.t[run.t <= 0.5 + 1e-12], {k: v[run.t <= 0.5 + 1e-12] for k, v in run.out.items()})
-        short[h] = cpl.summary(cpl.errors(first, ref, names=cpl.SMOOTH))[0]
-        report("implicit 1.2 Hz", run, cpl.errors(run, ref))
-        print(f"    first 0.5 s: smooth max {short[h]:.2e}")
-    # Stable at 1 ms (explicit needs < 0.19 ms): bounded, and within 10 % over the 3 s.
-    assert full[1e-3][0] < 0.1 and full[1e-3][1] < 0.15
-    # Over the first half second the error falls with the step at first order.
-    orders = [math.log(short[a] / short[b]) / math.log(a / b) for a, b in zip(steps, steps[1:])]
-    print(f"observed orders (first 0.5 s): {[round(p, 2) for p in orders]}")
-    assert np.mean(orders) > 0.6
-    assert short[2.5e-4] < short[4e-3] / 4
-    # Over 3 s the error only falls below 0.5 ms (see docs/COSIMULATION.md for why).
-    assert full[2.5e-4][0] < full[1e-3][0] / 4
+        err = cpl.errors(run, ref)
+        full[h] = cpl.summary(err)
+        states[h] = max(err[n][1] for n in cpl.SMOOTH)
+        report("implicit 1.2 Hz", run, err)
+        it = run.info["iterations"]
+        print(f"    states rms {states[h]:.2e}; Newton iterations mean {it.mean():.1f}, max {it.max()}; "
+              f"locked steps {int(run.info['locked'].sum())}")
+        if h == 1e-3:
+            assert run.info["locked"].any()  # the skyhook lock (discrete Filippov) is exercised
+    # 1 ms, 5.4 times the explicit limit: as accurate as the explicit coupling at 0.1 ms (same
+    # tolerances: 1 % for the smooth states, 3 % rms for every signal; measured 2.2e-3 / 1.7e-2).
+    assert full[1e-3][0] < SMOOTH_TOL and full[1e-3][1] < RMS_TOL
+    orders = [math.log(states[a] / states[b]) / math.log(a / b) for a, b in zip(steps, steps[1:])]
+    print(f"observed orders (states rms, 3 s): {[round(p, 2) for p in orders]}")
+    assert all(ORDER_RANGE[0] < p < ORDER_RANGE[1] for p in orders)
+    assert states[2.5e-4] < states[4e-3] / 8
+
+    # The same step linearized at t_k (one Newton step from v_k with the current of t_k) is stable
+    # but overshoots through the steep transition and the skyhook switch: about 6 % at 1 ms.
+    lin = cpl.run_linearized(chassis, damper, 1e-3, RUNS[1.2])
+    lin_err = cpl.summary(cpl.errors(lin, ref))
+    report("linearized at t_k 1.2 Hz", lin, cpl.errors(lin, ref))
+    assert lin_err[0] > 10 * full[1e-3][0]
 
 
 # ---- (v) the FMU container (fmu-manipulation-toolbox, sequential) -------------------------------

@@ -225,6 +225,25 @@ def test_implicit_coupling(chassis, damper, reference):
     assert lin_err[0] > 10 * full[1e-3][0]
 
 
+def test_implicit_coupling_at_10_hz(chassis, damper, quarter_car):
+    """At 10 Hz the damper's slope near v = 0 grows with v_m to 1e7 N.s/m by 1 s, far past any
+    explicit step; the implicit step stays stable and converges with the step. Over 1 s
+    (measured: 3.0e-2 at 1 ms, 1.0e-2 at 0.25 ms, 5.5e-3 at 0.1 ms) it reaches the 1 % of the
+    smooth states at 0.1 ms. Runs near the wheel-hop resonance are sensitive (the error of every
+    scheme grows with time, QuarterCar's own documentation), so the run is 1 s, not 3."""
+    T = 1.0
+    errors = {}
+    for h in (1e-3, 2.5e-4, 1e-4):
+        ref = cpl.run_quarter_car(quarter_car, h, T, road_frequency=10.0)
+        run = cpl.run_implicit(chassis, damper, h, T, road_frequency=10.0)
+        err = cpl.errors(run, ref)
+        report("implicit 10 Hz", run, err)
+        errors[h] = cpl.summary(err)
+    assert errors[1e-4][0] < SMOOTH_TOL and errors[1e-4][1] < RMS_TOL
+    assert errors[1e-4][0] < errors[2.5e-4][0] < errors[1e-3][0]
+    assert errors[1e-4][0] < errors[1e-3][0] / 4
+
+
 # ---- (v) the FMU container (fmu-manipulation-toolbox, sequential) -------------------------------
 
 CONTAINER_RUNS = [(1.2, 1e-4, 2.0), (10.0, 5e-5, 0.5)]

@@ -89,6 +89,13 @@ static double step(const struct model *m, fmi2Component c, double t, long k) {
     expect(fmi2SetReal(c, m->inputs, 2, u), fmi2OK, "fmi2SetReal(inputs)", k);
     expect(fmi2DoStep(c, t, 1e-3, fmi2True), fmi2OK, "fmi2DoStep", k);
     expect(fmi2GetReal(c, m->outputs, 4, y), fmi2OK, "fmi2GetReal", k);
+    /* The coupling aids: input derivatives, directional and output derivatives. */
+    fmi2Integer order[2] = {1, 1};
+    fmi2Real rate[2] = {0.2, -0.1}, seed[2] = {1.0, 0.5}, dy[4];
+    expect(fmi2SetRealInputDerivatives(c, m->inputs, 2, order, rate), fmi2OK, "fmi2SetRealInputDerivatives", k);
+    expect(fmi2GetDirectionalDerivative(c, m->outputs, 2, m->inputs, 2, seed, dy), fmi2OK,
+           "fmi2GetDirectionalDerivative", k);
+    expect(fmi2GetRealOutputDerivatives(c, m->outputs, 2, order, dy), fmi2OK, "fmi2GetRealOutputDerivatives", k);
     return t + 1e-3;
 }
 

@@ -223,7 +223,7 @@ pub fn advance<S: System<N>, const N: usize>(
         if step.error_norm.is_nan() || step.error_norm > 1.0 {
             integrator.statistics.rejected += 1;
             let factor = if step.error_norm.is_finite() {
-                (0.9 * step.error_norm.powf(-0.25)).clamp(0.1, 0.9)
+                (0.9 / quartic_root(step.error_norm)).clamp(0.1, 0.9)
             } else {
                 0.1
             };
@@ -238,11 +238,11 @@ pub fn advance<S: System<N>, const N: usize>(
         }
         integrator.statistics.steps += 1;
         let error = step.error_norm.max(1e-10);
-        let mut grow = 0.9 * error.powf(-0.25);
+        let mut grow = 0.9 / quartic_root(error);
         // Gustafsson's predictive control: where the error grows from step to
         // step, shrink ahead of it instead of paying for a rejection.
         if let Some((h_previous, error_previous)) = integrator.previous {
-            grow = grow.min(grow * (h / h_previous) * (error_previous / error).powf(0.25));
+            grow = grow.min(grow * (h / h_previous) * quartic_root(error_previous / error));
         }
         let grow = grow.clamp(0.2, 6.0);
         integrator.previous = Some((h, error));
@@ -326,6 +326,12 @@ pub fn advance<S: System<N>, const N: usize>(
         }
     }
     Ok(())
+}
+
+/// `x^(1/4)` for the step-size controller, as two square roots (a fraction
+/// of the cost of `powf`).
+fn quartic_root(x: f64) -> f64 {
+    x.sqrt().sqrt()
 }
 
 /// Refines a switch located on the dense output with real steps from the

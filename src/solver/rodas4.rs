@@ -93,21 +93,39 @@ pub struct Step<const N: usize> {
     /// RMS of the local error estimate in units of the tolerance (accept if <= 1);
     /// infinite when the step produced non-finite values or a singular matrix.
     pub error_norm: f64,
-    dense: [SVector<f64, N>; 2],
+    /// The stage increments; the dense output is formed from them when asked
+    /// for (rejected steps never need it).
+    k: [[f64; N]; 6],
 }
 
 impl<const N: usize> Step<N> {
+    /// The two coefficient vectors of the dense output.
+    #[inline]
+    fn dense_coefficients(&self) -> [SVector<f64, N>; 2] {
+        let mut dense = [[0.0; N]; 2];
+        for (row, out) in DENSE.iter().zip(dense.iter_mut()) {
+            // The last stage's coefficient is zero.
+            for (j, k) in self.k[..5].iter().enumerate() {
+                for (o, x) in out.iter_mut().zip(k) {
+                    *o += row[j] * x;
+                }
+            }
+        }
+        dense.map(SVector::from)
+    }
+
     /// The solution at `t + theta h`, `0 <= theta <= 1`.
     pub fn dense(&self, y_start: &SVector<f64, N>, theta: f64) -> SVector<f64, N> {
+        let [d0, d1] = self.dense_coefficients();
         let rest = 1.0 - theta;
-        y_start * rest + (self.y_new + (self.dense[0] + self.dense[1] * theta) * rest) * theta
+        y_start * rest + (self.y_new + (d0 + d1 * theta) * rest) * theta
     }
 
     /// `dy/dt` of the dense output at `theta`, for a step of length `h`.
     pub fn dense_rate(&self, y_start: &SVector<f64, N>, theta: f64, h: f64) -> SVector<f64, N> {
-        let d_theta = self.y_new - y_start
-            + self.dense[0] * (1.0 - 2.0 * theta)
-            + self.dense[1] * (theta * (2.0 - 3.0 * theta));
+        let [d0, d1] = self.dense_coefficients();
+        let d_theta =
+            self.y_new - y_start + d0 * (1.0 - 2.0 * theta) + d1 * (theta * (2.0 - 3.0 * theta));
         d_theta / h
     }
 }
@@ -137,7 +155,12 @@ pub fn step<S: System<N>, const N: usize>(
 }
 
 /// One step with the Jacobian already evaluated at `(t, y)`.
-#[allow(clippy::too_many_arguments)]
+///
+/// Works on plain arrays (the stage sums are small fixed loops), uses that the
+/// method is stiffly accurate (the last two stages share their `A` row but for
+/// one term, and the solution is the last stage's point plus its increment),
+/// and checks for non-finite values once at the end: they propagate.
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
 pub fn step_with<S: System<N>, const N: usize>(
     system: &S,
     mode: &S::Mode,
@@ -152,57 +175,80 @@ pub fn step_with<S: System<N>, const N: usize>(
         y_start: *y,
         y_new: *y,
         error_norm: f64::INFINITY,
-        dense: [SVector::zeros(); 2],
+        k: [[0.0; N]; 6],
     };
-    let (jacobian, dfdt) = *linearization;
-    let w = SMatrix::<f64, N, N>::identity() / (h * GAMMA) - jacobian;
-    let Some(lu) = Lu::new(&w) else {
+    let (jacobian, dfdt) = linearization;
+    let diagonal = 1.0 / (h * GAMMA);
+    let mut w = [[0.0; N]; N];
+    for (r, row) in w.iter_mut().enumerate() {
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = -jacobian[(r, c)];
+        }
+        row[r] += diagonal;
+    }
+    let Some(lu) = Lu::from_rows(w) else {
         return failed(y);
     };
-    let mut k = [SVector::<f64, N>::zeros(); 6];
+    let y0: [f64; N] = (*y).into();
+    let dfdt: [f64; N] = (*dfdt).into();
+    let inverse_h = 1.0 / h;
+    let mut k = [[0.0; N]; 6];
+    let mut u = y0;
     for i in 0..6 {
-        let mut u = *y;
-        let mut rhs = SVector::<f64, N>::zeros();
-        for j in 0..i {
-            u += k[j] * A[i][j];
-            rhs += k[j] * (C[i][j] / h);
-        }
-        let f = if i == 0 {
-            *dydt
+        let mut rhs: [f64; N];
+        if i == 0 {
+            rhs = (*dydt).into();
         } else {
-            system.rhs(mode, t + NODES[i] * h, &u)
-        };
-        rhs += f + dfdt * (h * D[i]);
-        k[i] = lu.solve(&rhs);
-        if !k[i].iter().all(|x| x.is_finite()) {
-            return failed(y);
+            if i == 5 {
+                // A[5] = A[4] + e_4: the last stage's point is the one before plus k_4.
+                for (x, k4) in u.iter_mut().zip(&k[4]) {
+                    *x += k4;
+                }
+            } else {
+                // Full-length sums (the coefficients and increments not yet
+                // computed are zero): fixed trip counts the compiler unrolls.
+                u = y0;
+                for j in 0..5 {
+                    let a = A[i][j];
+                    for x in 0..N {
+                        u[x] += a * k[j][x];
+                    }
+                }
+            }
+            rhs = system.rhs(mode, t + NODES[i] * h, &SVector::from(u)).into();
+            for j in 0..5 {
+                let c = C[i][j] * inverse_h;
+                for x in 0..N {
+                    rhs[x] += c * k[j][x];
+                }
+            }
         }
+        let d = h * D[i];
+        for x in 0..N {
+            rhs[x] += d * dfdt[x];
+        }
+        k[i] = lu.solve_array(&rhs);
     }
-    let mut y_new = *y + k[5];
-    for j in 0..5 {
-        y_new += k[j] * A[5][j];
-    }
+    // Stiffly accurate: the solution is the last stage's point plus its increment.
+    let mut y_new = [0.0; N];
     let mut sum = 0.0;
     for i in 0..N {
-        let scale = tolerances.relative * y[i].abs().max(y_new[i].abs()).max(tolerances.nominal[i]);
-        sum += (k[5][i] / scale).powi(2);
+        y_new[i] = u[i] + k[5][i];
+        let scale =
+            tolerances.relative * y0[i].abs().max(y_new[i].abs()).max(tolerances.nominal[i]);
+        let e = k[5][i] / scale;
+        sum += e * e;
     }
     let error_norm = (sum / N as f64).sqrt();
-    let mut dense = [SVector::<f64, N>::zeros(); 2];
-    for (row, out) in DENSE.iter().zip(dense.iter_mut()) {
-        for j in 0..6 {
-            *out += k[j] * row[j];
-        }
+    // NaN or infinity anywhere in the stages reaches y_new or the error.
+    if !error_norm.is_finite() || !y_new.iter().all(|x| x.is_finite()) {
+        return failed(y);
     }
     Step {
         y_start: *y,
-        y_new,
-        error_norm: if error_norm.is_finite() {
-            error_norm
-        } else {
-            f64::INFINITY
-        },
-        dense,
+        y_new: SVector::from(y_new),
+        error_norm,
+        k,
     }
 }
 

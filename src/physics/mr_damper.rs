@@ -20,6 +20,8 @@
 //! - Below about -0.072 A the current factor of eq. 3 turns negative, and with it `f_t`;
 //!   negative currents are outside the model.
 
+use super::fast_math::exp;
+
 /// Parameters of eqs. 1-5. Names follow the paper; `a0` is the paper's `alpha`.
 ///
 /// Table 1 also lists `k0 = 112.5`, which appears in none of eqs. 1-5 as printed. It is left
@@ -146,9 +148,9 @@ impl Branch {
 /// from it, such as its slope `e^{-z} / (1 + e^{-z})^2`, would give `inf / inf = NaN` there.
 pub fn logistic(z: f64) -> f64 {
     if z >= 0.0 {
-        1.0 / (1.0 + (-z).exp())
+        1.0 / (1.0 + exp(-z))
     } else {
-        let growth = z.exp();
+        let growth = exp(z);
         growth / (1.0 + growth)
     }
 }
@@ -164,7 +166,7 @@ fn logistic_slope(z: f64) -> f64 {
 /// slope is `e / (1 + e)^2` with `e = e^{-|z|}` on both sides, which neither
 /// overflows nor cancels.
 fn logistic_with_slope(z: f64) -> (f64, f64) {
-    let e = (-z.abs()).exp();
+    let e = exp(-z.abs());
     let inverse = 1.0 / (1.0 + e);
     let value = if z >= 0.0 { inverse } else { e * inverse };
     (value, e * inverse * inverse)
@@ -172,13 +174,25 @@ fn logistic_with_slope(z: f64) -> (f64, f64) {
 
 /// `(tanh(x), d tanh / dx)` from a single exponential of `-2|x|`.
 fn tanh_with_slope(x: f64) -> (f64, f64) {
-    let e = (-2.0 * x.abs()).exp();
+    let e = exp(-2.0 * x.abs());
     let inverse = 1.0 / (1.0 + e);
     let magnitude = (1.0 - e) * inverse;
     (
         if x >= 0.0 { magnitude } else { -magnitude },
         4.0 * e * inverse * inverse,
     )
+}
+
+/// `tanh(x)`, equal to `tanh_with_slope(x).0` bit for bit: beyond `|x| = 19`,
+/// `e^{-2|x|} < 2^-54` and `(1 - e) / (1 + e)` rounds to exactly 1, so the
+/// exponential is skipped (the damper is mostly outside its narrow transition).
+fn tanh_value(x: f64) -> f64 {
+    if x.abs() > 19.0 {
+        // Also what tanh_with_slope gives there; NaN takes the other path.
+        1.0f64.copysign(x)
+    } else {
+        tanh_with_slope(x).0
+    }
 }
 
 /// `d tanh(x) / dx = 1 / cosh^2(x)`, from `e^{-2|x|}` so that neither `cosh` overflows nor
@@ -240,7 +254,7 @@ fn transition_force_with_partials(
     factors: &CurrentFactors,
     peak_velocity: f64,
 ) -> WithPartials {
-    let growth = (p.a1 * peak_velocity).exp();
+    let growth = exp(p.a1 * peak_velocity);
     WithPartials {
         value: p.f0 * (1.0 + growth) * factors.transition,
         d_current: p.f0 * (1.0 + growth) * factors.transition_slope,
@@ -284,7 +298,7 @@ pub fn hysteresis_velocity(
 
 /// Eq. 4: the damping coefficients `(k_vc, k_ve)` for compression and rebound, s/m.
 pub fn damping_coefficients(p: &DamperParameters, peak_velocity: f64) -> (f64, f64) {
-    let decay = (-p.a4 * peak_velocity).exp();
+    let decay = exp(-p.a4 * peak_velocity);
     (p.k1c * decay, p.k1e * decay)
 }
 
@@ -338,15 +352,15 @@ pub fn damper_force_value(
     peak_velocity: f64,
     branch: Branch,
 ) -> f64 {
-    let transition = p.f0 * (1.0 + (p.a1 * peak_velocity).exp()) * factors.transition;
+    let transition = p.f0 * (1.0 + exp(p.a1 * peak_velocity)) * factors.transition;
     let hysteresis = -branch.sign() * p.k4 * peak_velocity * factors.hysteresis;
-    let decay = (-p.a4 * peak_velocity).exp();
+    let decay = exp(-p.a4 * peak_velocity);
     let coefficient = if velocity >= 0.0 {
         p.k1c * decay
     } else {
         p.k1e * decay
     };
-    let shape = tanh_with_slope(0.5 * p.a0 * (velocity + hysteresis + p.k6 * peak_velocity)).0;
+    let shape = tanh_value(0.5 * p.a0 * (velocity + hysteresis + p.k6 * peak_velocity));
     (transition * shape - p.k5 * transition) * (1.0 + coefficient * velocity.abs())
 }
 
@@ -434,6 +448,18 @@ mod tests {
     /// where `tanh(a0 (v + v_h + v_d) / 2) = f_d / f_t = k5`.
     fn zero_crossing_velocity(p: &DamperParameters, current: f64, vm: f64, branch: Branch) -> f64 {
         2.0 / p.a0 * p.k5.atanh() - hysteresis_velocity(p, current, vm, branch) - p.k6 * vm
+    }
+
+    #[test]
+    fn saturated_tanh_is_exact() {
+        for x in [19.0, 19.000001, 19.5, 25.0, 1e3, 1e300, f64::INFINITY] {
+            for x in [x, -x] {
+                assert_eq!(tanh_value(x), tanh_with_slope(x).0, "{x}");
+            }
+        }
+        // Just below the cut the exponential still counts.
+        assert!(tanh_with_slope(18.0).0 < 1.0);
+        assert!(tanh_value(f64::NAN).is_nan());
     }
 
     #[test]
@@ -793,7 +819,7 @@ mod tests {
                 assert!(f_t > previous);
                 // For i >= 0 the current factor is at least 1, so f_t >= f0 (1 + e^{a1 v_m}).
                 if current >= 0.0 {
-                    assert!(f_t >= P.f0 * (1.0 + (P.a1 * vm).exp()));
+                    assert!(f_t >= P.f0 * (1.0 + exp(P.a1 * vm)));
                 }
                 previous = f_t;
             }

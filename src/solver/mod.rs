@@ -25,6 +25,19 @@ pub trait System<const N: usize> {
         y: &SVector<f64, N>,
     ) -> (SMatrix<f64, N, N>, SVector<f64, N>);
 
+    /// `rhs` and `jacobian` at one point. A system whose Jacobian evaluates the
+    /// right-hand side's terms anyway can share them; the right-hand side must
+    /// be the one `rhs` gives, bit for bit.
+    #[allow(clippy::type_complexity)]
+    fn rhs_and_jacobian(
+        &self,
+        mode: &Self::Mode,
+        t: f64,
+        y: &SVector<f64, N>,
+    ) -> (SVector<f64, N>, (SMatrix<f64, N, N>, SVector<f64, N>)) {
+        (self.rhs(mode, t, y), self.jacobian(mode, t, y))
+    }
+
     /// Writes the event functions into `out` and returns how many there are.
     /// An event fires where its function goes from positive to non-positive;
     /// `dydt` is `rhs` at the same point.
@@ -172,7 +185,8 @@ pub fn advance<S: System<N>, const N: usize>(
     integrator: &mut Integrator,
     observer: &mut impl Observer<N, S::Mode>,
 ) -> Result<(), SolverError> {
-    let mut dydt = system.rhs(mode, *t, y);
+    let (mut dydt, mut linearization) = system.rhs_and_jacobian(mode, *t, y);
+    let mut linearized_at = Some(*t);
     observer.point(*t, y, &dydt, mode);
     let midpoint = |observer: &mut dyn Observer<N, S::Mode>,
                     mode: &S::Mode,
@@ -181,9 +195,8 @@ pub fn advance<S: System<N>, const N: usize>(
                     step: &rodas4::Step<N>,
                     theta: f64| {
         // The dense output's own derivative: no right-hand side evaluation.
-        let y_mid = step.dense(&step.y_start, 0.5 * theta);
+        let (y_mid, rate) = step.dense_with_rate(&step.y_start, 0.5 * theta, theta * h);
         let t_mid = t0 + 0.5 * theta * h;
-        let rate = step.dense_rate(&step.y_start, 0.5 * theta, theta * h);
         observer.midpoint(t_mid, &y_mid, &rate, mode);
     };
     let mut g = [0.0; MAX_EVENTS];
@@ -191,8 +204,6 @@ pub fn advance<S: System<N>, const N: usize>(
     let mut events_here = 0u32;
     let mut last_event_time = f64::NEG_INFINITY;
     let min_step = |t: f64| 1e-14 * t.abs().max(1.0);
-    let mut linearization = system.jacobian(mode, *t, y);
-    let mut linearized_at = Some(*t);
     if t_end - *t > MAX_STEPS_PER_CALL as f64 * tolerances.max_step {
         return Err(SolverError::IntervalTooLong {
             span: t_end - *t,
@@ -200,6 +211,8 @@ pub fn advance<S: System<N>, const N: usize>(
         });
     }
     let mut tried = 0u64;
+    // Whether the last attempt was rejected: the step after it may not grow.
+    let mut after_rejection = false;
 
     while t_end - *t > min_step(*t) {
         tried += 1;
@@ -228,6 +241,7 @@ pub fn advance<S: System<N>, const N: usize>(
                 0.1
             };
             integrator.next_step = h * factor;
+            after_rejection = true;
             if integrator.next_step < min_step(*t) {
                 return Err(SolverError::StepSizeUnderflow {
                     time: *t,
@@ -244,14 +258,27 @@ pub fn advance<S: System<N>, const N: usize>(
         if let Some((h_previous, error_previous)) = integrator.previous {
             grow = grow.min(grow * (h / h_previous) * quartic_root(error_previous / error));
         }
-        let grow = grow.clamp(0.2, 6.0);
+        // As in Hairer and Wanner's codes: no growth right after a rejection
+        // (the error model just failed; growing at once into the same trouble
+        // costs another rejection).
+        let grow = grow.clamp(0.2, if after_rejection { 1.0 } else { 6.0 });
+        after_rejection = false;
         integrator.previous = Some((h, error));
         if !truncated || grow < 1.0 {
             integrator.next_step = h * grow;
         }
 
         let t_new = *t + h;
-        let dydt_new = system.rhs(mode, t_new, &step.y_new);
+        // Where another step follows, its Jacobian comes with the right-hand
+        // side (they share the damper's terms); it is dropped if a switch
+        // inside this step moves the next start.
+        let continues = t_end - t_new > min_step(t_new);
+        let (dydt_new, linearization_new) = if continues {
+            let (rate, linearization) = system.rhs_and_jacobian(mode, t_new, &step.y_new);
+            (rate, Some(linearization))
+        } else {
+            (system.rhs(mode, t_new, &step.y_new), None)
+        };
         let mut g_new = [0.0; MAX_EVENTS];
         system.events(mode, t_new, &step.y_new, &dydt_new, &mut g_new);
 
@@ -274,6 +301,10 @@ pub fn advance<S: System<N>, const N: usize>(
                 *t = t_new;
                 *y = step.y_new;
                 dydt = dydt_new;
+                if let Some(linearization_new) = linearization_new {
+                    linearization = linearization_new;
+                    linearized_at = Some(*t);
+                }
                 g = g_new;
                 observer.point(*t, y, &dydt, mode);
             }
@@ -315,11 +346,16 @@ pub fn advance<S: System<N>, const N: usize>(
                 *y = y_event;
                 system.apply(mode, index, *t, y);
                 linearized_at = None;
+                if t_end - *t > min_step(*t) {
+                    (dydt, linearization) = system.rhs_and_jacobian(mode, *t, y);
+                    linearized_at = Some(*t);
+                } else {
+                    dydt = system.rhs(mode, *t, y);
+                }
                 // The dynamics change at a switch: the error history before it
                 // predicts nothing after it.
                 integrator.previous = None;
                 integrator.statistics.events += 1;
-                dydt = system.rhs(mode, *t, y);
                 n_events = system.events(mode, *t, y, &dydt, &mut g);
                 observer.point(*t, y, &dydt, mode);
             }

@@ -62,13 +62,35 @@ struct Recorder<'a> {
     extremes: (f64, f64),
     mode: Mode,
     events: &'a mut Events,
+    last: Option<EndPoint>,
+}
+
+/// The solver's last point of a step with its right-hand side and the road
+/// there: the outputs at the new communication point are evaluated from it
+/// when nothing they depend on has changed since (see `calculate`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct EndPoint {
+    t: f64,
+    y: State,
+    mode: Mode,
+    dydt: State,
+    /// `(x_i, v_i)` of the road the solver used at `t`.
+    road: (f64, f64),
 }
 
 impl Observer<STATES, Mode> for Recorder<'_> {
     fn point(&mut self, t: f64, y: &State, dydt: &State, mode: &Mode) {
         let a_s = dydt[index::V_S];
         self.extremes = (self.extremes.0.min(a_s), self.extremes.1.max(a_s));
-        self.energy.add(t, powers(self.car, t, y, dydt));
+        let (x_i, v_i, _) = self.car.road.at(t);
+        self.energy.add(t, powers(self.car, v_i, y, dydt));
+        self.last = Some(EndPoint {
+            t,
+            y: *y,
+            mode: *mode,
+            dydt: *dydt,
+            road: (x_i, v_i),
+        });
         if *mode != self.mode {
             let before = self.mode;
             self.events
@@ -77,7 +99,8 @@ impl Observer<STATES, Mode> for Recorder<'_> {
         }
     }
     fn midpoint(&mut self, t: f64, y: &State, dydt: &State, _: &Mode) {
-        self.energy.midpoint = Some(powers(self.car, t, y, dydt));
+        let (_, v_i, _) = self.car.road.at(t);
+        self.energy.midpoint = Some(powers(self.car, v_i, y, dydt));
     }
     fn wants_midpoints(&self) -> bool {
         true
@@ -100,6 +123,8 @@ pub struct QuarterCarModel {
     last_road_velocity: Option<(f64, f64)>,
     /// The car of the (fixed) parameters, from initialization on.
     car: Option<QuarterCar>,
+    /// The last do_step's end point, for evaluating the outputs there.
+    end: Option<EndPoint>,
 }
 
 fn control(vars: &Variables) -> Control {
@@ -190,12 +215,11 @@ impl QuarterCarModel {
 }
 
 /// Power delivered by the road, dissipated by the damper and by the tire
-/// damping, from a state and its derivative (the forces follow from Newton).
-fn powers(q: &QuarterCar, t: f64, y: &State, dydt: &State) -> [f64; 3] {
+/// damping, from a state, its derivative and the road velocity `v_i` (the forces follow from Newton).
+fn powers(q: &QuarterCar, v_i: f64, y: &State, dydt: &State) -> [f64; 3] {
     let spring = q.suspension_stiffness * (y[index::X_S] - y[index::X_U]);
     let f = q.sprung_mass * dydt[index::V_S] + spring;
     let tire = q.unsprung_mass * dydt[index::V_U] - spring + f;
-    let (_, v_i, _) = q.road.at(t);
     let slip = y[index::V_U] - v_i;
     [
         tire * v_i,
@@ -204,8 +228,8 @@ fn powers(q: &QuarterCar, t: f64, y: &State, dydt: &State) -> [f64; 3] {
     ]
 }
 
-fn mechanical_energy(q: &QuarterCar, t: f64, y: &State) -> f64 {
-    let (x_i, _, _) = q.road.at(t);
+/// The mechanical energy for a road displacement `x_i`.
+fn mechanical_energy(q: &QuarterCar, x_i: f64, y: &State) -> f64 {
     0.5 * (q.sprung_mass * y[index::V_S].powi(2)
         + q.unsprung_mass * y[index::V_U].powi(2)
         + q.suspension_stiffness * (y[index::X_S] - y[index::X_U]).powi(2)
@@ -269,6 +293,7 @@ impl Model for QuarterCarModel {
             input_rates: [None, None],
             last_road_velocity: None,
             car: None,
+            end: None,
         }
     }
 
@@ -298,7 +323,20 @@ impl Model for QuarterCarModel {
     fn calculate(&self, vars: &mut Variables, time: f64) -> Result<(), String> {
         let (y, mode) = self.current(vars);
         let q = self.car(vars, time);
-        let e = q.evaluate(&mode, time, &y);
+        let road = q.road.at(time);
+        // The right-hand side depends on the road only through (x_i, v_i): where
+        // the point and those are the solver's last, its derivative is reused.
+        let e = match self.end {
+            Some(end)
+                if end.t == time
+                    && end.y == y
+                    && end.mode == mode
+                    && end.road == (road.0, road.1) =>
+            {
+                q.evaluate_with_rate(&mode, time, &y, &end.dydt, road)
+            }
+            _ => q.evaluate(&mode, time, &y),
+        };
         vars.x_s = y[index::X_S];
         vars.x_u = y[index::X_U];
         vars.v_s = y[index::V_S];
@@ -321,7 +359,7 @@ impl Model for QuarterCarModel {
         vars.work_road = self.energy.road;
         vars.dissipated_damper = self.energy.damper;
         vars.dissipated_tire = self.energy.tire;
-        vars.energy = mechanical_energy(&q, time, &y);
+        vars.energy = mechanical_energy(&q, e.road.0, &y);
         vars.control_state = e.control_state as i32;
         vars.branch = if mode.branch() == Branch::Accelerating {
             1
@@ -358,6 +396,7 @@ impl Model for QuarterCarModel {
             extremes: (f64::INFINITY, f64::NEG_INFINITY),
             mode,
             events,
+            last: None,
         };
         advance(
             &q,
@@ -371,6 +410,9 @@ impl Model for QuarterCarModel {
         )
         .map_err(|e| e.to_string())?;
         self.state = Some((y, mode));
+        self.end = recorder
+            .last
+            .filter(|end| end.t == t && end.y == y && end.mode == mode);
         self.energy = recorder.energy;
         self.step_extremes = Some(recorder.extremes);
         self.input_rates = [None, None];
@@ -457,6 +499,7 @@ impl Model for QuarterCarModel {
         self.last_road_velocity = has_last.then_some(last);
         // Rebuilt from the restored parameters on first use.
         self.car = None;
+        self.end = None;
         Ok(())
     }
 }

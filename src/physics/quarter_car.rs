@@ -319,6 +319,11 @@ impl QuarterCar {
     /// The two accelerations for a damper force `f` at time `t`.
     fn accelerations(&self, t: f64, y: &State, f: f64) -> (f64, f64) {
         let (x_i, v_i, _) = self.road.at(t);
+        self.accelerations_on(x_i, v_i, y, f)
+    }
+
+    /// [`QuarterCar::accelerations`] with the road's displacement and velocity given.
+    fn accelerations_on(&self, x_i: f64, v_i: f64, y: &State, f: f64) -> (f64, f64) {
         let spring = self.suspension_stiffness * (y[X_S] - y[X_U]);
         let a_s = (-spring + f) / self.sprung_mass;
         let tire = -self.tire_damping * (y[V_U] - v_i) - self.tire_stiffness * (y[X_U] - x_i);
@@ -356,14 +361,16 @@ impl QuarterCar {
             Mode::Moving { branch, side } => {
                 let v = y[V_U] - y[V_S];
                 let x = y[X_U] - y[X_S];
-                let forces = self.forces(y, branch, side, v);
-                let (a_s, a_u) = self.accelerations(t, y, forces.force);
+                // The outputs need no derivatives: the force alone, as in rhs.
+                let (current, on, _) = self.current(y[V_S], side);
+                let force = self.force_value(y, branch, side, v);
+                let (a_s, a_u) = self.accelerations_on(x_i, v_i, y, force);
                 Evaluation {
                     sprung_acceleration: a_s,
                     unsprung_acceleration: a_u,
-                    damper_force: forces.force,
-                    current: forces.current,
-                    control_state: if forces.on && forces.current > 0.0
+                    damper_force: force,
+                    current,
+                    control_state: if on && current > 0.0
                         || matches!(self.control, Control::Passive { .. })
                     {
                         ControlState::On
@@ -401,6 +408,135 @@ impl QuarterCar {
                     road: (x_i, v_i, a_i),
                 }
             }
+        }
+    }
+
+    /// The right-hand side (equal to `rhs` bit for bit: the same force and
+    /// the same expressions) with `(df/dy, df/dt)`, sharing the damper terms.
+    fn linearize(&self, mode: &Mode, t: f64, y: &State) -> (State, Jacobian, State) {
+        let (x_i, dx_i, v_i, a_i) = self.road.with_rates(t);
+        let (m_s, m_u) = (self.sprung_mass, self.unsprung_mass);
+        let (k_s, k_t, c_t) = (
+            self.suspension_stiffness,
+            self.tire_stiffness,
+            self.tire_damping,
+        );
+        let wc = self.angular_cutoff;
+        let mut j = Jacobian::zeros();
+        let mut dfdt = State::zeros();
+        let rate;
+        j[(X_S, V_S)] = 1.0;
+        j[(X_U, V_U)] = 1.0;
+        j[(PEAK_VELOCITY, PEAK_VELOCITY_RATE)] = 1.0;
+        j[(PEAK_VELOCITY_RATE, PEAK_VELOCITY)] = -wc * wc;
+        j[(PEAK_VELOCITY_RATE, PEAK_VELOCITY_RATE)] = -2.0 * wc;
+        // The road enters the tire force: d/dt of -c_t (v_u - v_i) - k_t (x_u - x_i).
+        let dtire_dt = c_t * a_i + k_t * dx_i;
+        match *mode {
+            Mode::Moving { branch, side } => {
+                let v = y[V_U] - y[V_S];
+                let x = y[X_U] - y[X_S];
+                let fo = self.forces(y, branch, side, v);
+                // Gradient of f with respect to the state.
+                let mut df = [0.0; STATES];
+                df[V_S] = -fo.dforce_dvelocity + fo.dforce_dsprung_velocity;
+                df[V_U] = fo.dforce_dvelocity;
+                df[PEAK_VELOCITY] = fo.dforce_dpeak_velocity;
+                let mut da_s = [0.0; STATES];
+                let mut da_u = [0.0; STATES];
+                da_s[X_S] = -k_s / m_s;
+                da_s[X_U] = k_s / m_s;
+                da_u[X_S] = k_s / m_u;
+                da_u[X_U] = -(k_s + k_t) / m_u;
+                da_u[V_U] = -c_t / m_u;
+                for c in 0..STATES {
+                    da_s[c] += df[c] / m_s;
+                    da_u[c] -= df[c] / m_u;
+                    j[(V_S, c)] = da_s[c];
+                    j[(V_U, c)] = da_u[c];
+                }
+                let (a_s, a_u) = {
+                    let spring = k_s * (y[X_S] - y[X_U]);
+                    let tire = -c_t * (y[V_U] - v_i) - k_t * (y[X_U] - x_i);
+                    ((-spring + fo.force) / m_s, (tire + spring - fo.force) / m_u)
+                };
+                let a = a_u - a_s;
+                let (dm, dr) = self.filter_rates(y, instantaneous_peak_velocity(x, v, a));
+                rate = State::from([y[V_S], a_s, y[V_U], a_u, dm, dr]);
+                dfdt[V_U] = dtire_dt / m_u;
+                let argument = v * v - x * a;
+                if argument > 0.0 {
+                    // u = sqrt(v^2 - x a): du = (2 v dv - a dx - x da) / (2 u).
+                    let u = argument.sqrt();
+                    for c in 0..STATES {
+                        let dv = match c {
+                            V_U => 1.0,
+                            V_S => -1.0,
+                            _ => 0.0,
+                        };
+                        let dx = match c {
+                            X_U => 1.0,
+                            X_S => -1.0,
+                            _ => 0.0,
+                        };
+                        let du = (2.0 * v * dv - a * dx - x * (da_u[c] - da_s[c])) / (2.0 * u);
+                        j[(PEAK_VELOCITY_RATE, c)] += wc * wc * du;
+                    }
+                    dfdt[PEAK_VELOCITY_RATE] = wc * wc * (-x * dfdt[V_U]) / (2.0 * u);
+                }
+            }
+            Mode::Locked { .. } => {
+                rate = self.rhs(mode, t, y);
+                let m = m_s + m_u;
+                for row in [V_S, V_U] {
+                    j[(row, X_U)] = -k_t / m;
+                    j[(row, V_U)] = -c_t / m;
+                    dfdt[row] = dtire_dt / m;
+                }
+            }
+        }
+        (rate, j, dfdt)
+    }
+
+    /// [`QuarterCar::evaluate`] at a point whose right-hand side `dydt` is
+    /// already known (the solver's last point) and whose road displacement and
+    /// velocity are `road`: no damper force evaluation. While moving, the
+    /// accelerations are `dydt`'s and the force follows from Newton for the
+    /// sprung mass, `m_s a_s + k_s (x_s - x_u)` (equal to the damper's force to
+    /// rounding); while locked it is [`QuarterCar::evaluate`].
+    pub fn evaluate_with_rate(
+        &self,
+        mode: &Mode,
+        t: f64,
+        y: &State,
+        dydt: &State,
+        road: (f64, f64, f64),
+    ) -> Evaluation {
+        let Mode::Moving { side, .. } = *mode else {
+            return self.evaluate(mode, t, y);
+        };
+        let (x_i, v_i, _) = road;
+        let tire_force = -self.tire_damping * (y[V_U] - v_i) - self.tire_stiffness * (y[X_U] - x_i);
+        let (a_s, a_u) = (dydt[V_S], dydt[V_U]);
+        let (current, on, _) = self.current(y[V_S], side);
+        Evaluation {
+            sprung_acceleration: a_s,
+            unsprung_acceleration: a_u,
+            damper_force: self.sprung_mass * a_s + self.suspension_stiffness * (y[X_S] - y[X_U]),
+            current,
+            control_state: if on && current > 0.0 || matches!(self.control, Control::Passive { .. })
+            {
+                ControlState::On
+            } else {
+                ControlState::Off
+            },
+            raw_peak_velocity: instantaneous_peak_velocity(
+                y[X_U] - y[X_S],
+                y[V_U] - y[V_S],
+                a_u - a_s,
+            ),
+            tire_force,
+            road,
         }
     }
 
@@ -446,84 +582,13 @@ impl System<STATES> for QuarterCar {
     }
 
     fn jacobian(&self, mode: &Mode, t: f64, y: &State) -> (Jacobian, State) {
-        let (x_i, dx_i, v_i, a_i) = self.road.with_rates(t);
-        let (m_s, m_u) = (self.sprung_mass, self.unsprung_mass);
-        let (k_s, k_t, c_t) = (
-            self.suspension_stiffness,
-            self.tire_stiffness,
-            self.tire_damping,
-        );
-        let wc = self.angular_cutoff;
-        let mut j = Jacobian::zeros();
-        let mut dfdt = State::zeros();
-        j[(X_S, V_S)] = 1.0;
-        j[(X_U, V_U)] = 1.0;
-        j[(PEAK_VELOCITY, PEAK_VELOCITY_RATE)] = 1.0;
-        j[(PEAK_VELOCITY_RATE, PEAK_VELOCITY)] = -wc * wc;
-        j[(PEAK_VELOCITY_RATE, PEAK_VELOCITY_RATE)] = -2.0 * wc;
-        // The road enters the tire force: d/dt of -c_t (v_u - v_i) - k_t (x_u - x_i).
-        let dtire_dt = c_t * a_i + k_t * dx_i;
-        match *mode {
-            Mode::Moving { branch, side } => {
-                let v = y[V_U] - y[V_S];
-                let x = y[X_U] - y[X_S];
-                let fo = self.forces(y, branch, side, v);
-                // Gradient of f with respect to the state.
-                let mut df = [0.0; STATES];
-                df[V_S] = -fo.dforce_dvelocity + fo.dforce_dsprung_velocity;
-                df[V_U] = fo.dforce_dvelocity;
-                df[PEAK_VELOCITY] = fo.dforce_dpeak_velocity;
-                let mut da_s = [0.0; STATES];
-                let mut da_u = [0.0; STATES];
-                da_s[X_S] = -k_s / m_s;
-                da_s[X_U] = k_s / m_s;
-                da_u[X_S] = k_s / m_u;
-                da_u[X_U] = -(k_s + k_t) / m_u;
-                da_u[V_U] = -c_t / m_u;
-                for c in 0..STATES {
-                    da_s[c] += df[c] / m_s;
-                    da_u[c] -= df[c] / m_u;
-                    j[(V_S, c)] = da_s[c];
-                    j[(V_U, c)] = da_u[c];
-                }
-                let (a_s, a_u) = {
-                    let spring = k_s * (y[X_S] - y[X_U]);
-                    let tire = -c_t * (y[V_U] - v_i) - k_t * (y[X_U] - x_i);
-                    ((-spring + fo.force) / m_s, (tire + spring - fo.force) / m_u)
-                };
-                let a = a_u - a_s;
-                dfdt[V_U] = dtire_dt / m_u;
-                let argument = v * v - x * a;
-                if argument > 0.0 {
-                    // u = sqrt(v^2 - x a): du = (2 v dv - a dx - x da) / (2 u).
-                    let u = argument.sqrt();
-                    for c in 0..STATES {
-                        let dv = match c {
-                            V_U => 1.0,
-                            V_S => -1.0,
-                            _ => 0.0,
-                        };
-                        let dx = match c {
-                            X_U => 1.0,
-                            X_S => -1.0,
-                            _ => 0.0,
-                        };
-                        let du = (2.0 * v * dv - a * dx - x * (da_u[c] - da_s[c])) / (2.0 * u);
-                        j[(PEAK_VELOCITY_RATE, c)] += wc * wc * du;
-                    }
-                    dfdt[PEAK_VELOCITY_RATE] = wc * wc * (-x * dfdt[V_U]) / (2.0 * u);
-                }
-            }
-            Mode::Locked { .. } => {
-                let m = m_s + m_u;
-                for row in [V_S, V_U] {
-                    j[(row, X_U)] = -k_t / m;
-                    j[(row, V_U)] = -c_t / m;
-                    dfdt[row] = dtire_dt / m;
-                }
-            }
-        }
+        let (_, j, dfdt) = self.linearize(mode, t, y);
         (j, dfdt)
+    }
+
+    fn rhs_and_jacobian(&self, mode: &Mode, t: f64, y: &State) -> (State, (Jacobian, State)) {
+        let (rate, j, dfdt) = self.linearize(mode, t, y);
+        (rate, (j, dfdt))
     }
 
     fn events(
@@ -740,6 +805,94 @@ mod tests {
                         "{mode:?} d{r}/dt: fd {} analytic {}",
                         column[r],
                         dfdt[r]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn shared_right_hand_side_is_bit_for_bit_rhs() {
+        // The solver takes the right-hand side from rhs_and_jacobian at step
+        // starts and from rhs inside steps: they must agree exactly.
+        for control in [
+            Control::Passive { current: 0.5 },
+            Control::Skyhook {
+                gain: 7.0,
+                max_current: 1.0,
+            },
+        ] {
+            let q = car(control);
+            for branch in [Branch::Accelerating, Branch::Decelerating] {
+                for mode in [
+                    Mode::Moving {
+                        branch,
+                        side: Side::Rebound,
+                    },
+                    Mode::Moving {
+                        branch,
+                        side: Side::Compression,
+                    },
+                    Mode::Locked { branch },
+                ] {
+                    for scale in [0.0, 1e-3, 0.01, 0.3, 1.0, 3.0] {
+                        for sign in [1.0, -1.0] {
+                            let mut y = sample_state() * scale;
+                            y[V_U] *= sign;
+                            y[PEAK_VELOCITY] = sample_state()[PEAK_VELOCITY] * scale;
+                            let t = 0.3 * scale;
+                            let (rate, (j, dfdt)) = q.rhs_and_jacobian(&mode, t, &y);
+                            assert_eq!(rate, q.rhs(&mode, t, &y), "{mode:?} {y:?}");
+                            assert_eq!((j, dfdt), q.jacobian(&mode, t, &y));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn evaluation_from_a_known_rate_matches() {
+        for control in [
+            Control::Passive { current: 0.5 },
+            Control::Skyhook {
+                gain: 7.0,
+                max_current: 1.0,
+            },
+        ] {
+            let q = car(control);
+            for mode in [
+                Mode::Moving {
+                    branch: Branch::Accelerating,
+                    side: Side::Rebound,
+                },
+                Mode::Moving {
+                    branch: Branch::Decelerating,
+                    side: Side::Compression,
+                },
+                Mode::Locked {
+                    branch: Branch::Accelerating,
+                },
+            ] {
+                for scale in [0.01, 0.3, 1.0, 3.0] {
+                    let y = sample_state() * scale;
+                    let t = 0.3 * scale;
+                    let direct = q.evaluate(&mode, t, &y);
+                    let reused =
+                        q.evaluate_with_rate(&mode, t, &y, &q.rhs(&mode, t, &y), q.road.at(t));
+                    // The force from Newton differs from the damper's by rounding only.
+                    let scale_f = direct
+                        .damper_force
+                        .abs()
+                        .max(19_960.0 * (y[X_S] - y[X_U]).abs());
+                    assert!((reused.damper_force - direct.damper_force).abs() <= 1e-14 * scale_f);
+                    assert_eq!(
+                        Evaluation {
+                            damper_force: direct.damper_force,
+                            ..reused
+                        },
+                        direct,
+                        "{mode:?}"
                     );
                 }
             }

@@ -219,10 +219,8 @@ pub fn step_with<S: System<N>, const N: usize>(
                     *x += k4;
                 }
             } else {
-                // Full-length sums (the coefficients and increments not yet
-                // computed are zero): fixed trip counts the compiler unrolls.
                 u = y0;
-                for j in 0..5 {
+                for j in 0..i {
                     let a = A[i][j];
                     for x in 0..N {
                         u[x] += a * k[j][x];
@@ -230,16 +228,19 @@ pub fn step_with<S: System<N>, const N: usize>(
                 }
             }
             rhs = system.rhs(mode, t + NODES[i] * h, &SVector::from(u)).into();
-            for j in 0..5 {
+            for j in 0..i {
                 let c = C[i][j] * inverse_h;
                 for x in 0..N {
                     rhs[x] += c * k[j][x];
                 }
             }
         }
-        let d = h * D[i];
-        for x in 0..N {
-            rhs[x] += d * dfdt[x];
+        // D[4] = D[5] = 0: the last two stages have no df/dt term.
+        if i < 4 {
+            let d = h * D[i];
+            for x in 0..N {
+                rhs[x] += d * dfdt[x];
+            }
         }
         k[i] = lu.solve_array(&rhs);
     }

@@ -301,14 +301,9 @@ impl QuarterCar {
 
     /// The damper force alone (the right-hand side needs no derivatives).
     fn force_value(&self, y: &State, branch: Branch, side: Side, velocity: f64) -> f64 {
-        let factors = match self.prepared.passive {
-            Some(factors) => factors,
-            None => current_factors(
-                &self.damper,
-                self.current(y[V_S], side).0,
-                &self.prepared.offsets,
-            ),
-        };
+        // The prepared factors where the skyhook current is off or saturated
+        // (most of the time), as forces() uses: the same values.
+        let factors = self.factors(self.current(y[V_S], side).0);
         damper_force_value(
             &self.damper,
             velocity,

@@ -20,7 +20,14 @@
 //! - Below about -0.072 A the current factor of eq. 3 turns negative, and with it `f_t`;
 //!   negative currents are outside the model.
 
-use super::fast_math::exp;
+/// The exponential of eqs. 1-5, in one place: the right-hand side takes up to
+/// five per evaluation, so this is where a faster one would go. (A hand-inlined
+/// fdlibm-style exp saved 9 % of a step's instructions, but was a transcription
+/// of public code; the pure-Rust `libm` crate saved 1.5 %.)
+#[inline]
+fn exp(x: f64) -> f64 {
+    x.exp()
+}
 
 /// Parameters of eqs. 1-5. Names follow the paper; `a0` is the paper's `alpha`.
 ///

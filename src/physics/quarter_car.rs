@@ -86,7 +86,7 @@ impl Road {
         let w = 2.0 * std::f64::consts::PI * self.frequency;
         // A co-simulated road has no built-in sine: skip the trigonometry.
         let (sin, cos) = if self.amplitude != 0.0 {
-            crate::physics::fast_math::sin_cos(w * t)
+            (w * t).sin_cos()
         } else {
             (0.0, 0.0)
         };

@@ -349,6 +349,16 @@ pub fn advance<S: System<N>, const N: usize>(
                 if t_end - *t > min_step(*t) {
                     (dydt, linearization) = system.rhs_and_jacobian(mode, *t, y);
                     linearized_at = Some(*t);
+                    // Restart at the time scale of the fastest mode, h ||J||_inf <= 1,
+                    // as after a cold start: a switch sets off a transient in
+                    // the stiff components that a long first step would jump
+                    // over with its stages far off the solution, where
+                    // non-smooth terms (the clamp of eq. 6) can give the slow
+                    // states a kick the error estimate does not see.
+                    let stiffness = linearization.0.abs().column_sum().max();
+                    if stiffness > 0.0 {
+                        integrator.next_step = integrator.next_step.min(1.0 / stiffness);
+                    }
                 } else {
                     dydt = system.rhs(mode, *t, y);
                 }

@@ -464,3 +464,25 @@ def test_passive_current_is_constant(qc_fmu):
     i_passive = qs.RUNS[name][0]["i_passive"]
     assert np.all(r["i"] == i_passive), np.unique(r["i"])
     assert not np.any(r["control_state"] == 2)
+
+
+def test_no_runaway_after_lock_exits(qc_fmu):
+    """Skyhook at 2.5 cm near the wheel hop (v_m 3-4 m/s): the exit from a damper lock sets off a
+    transient of 1e3-1e4 m/s2 in the relative acceleration. Stepped over with a long first step,
+    its stages fed eq. 6's clamp far off the solution and kicked the filter, and v_m ran away to
+    16 m/s (2 of these 201 runs at the default tolerance, 1 at 1e-7; the reference, scipy Radau at
+    rtol 1e-8, stays at 3.1-3.3 m/s). The solver now restarts after every switch at the fastest
+    mode's time scale. Every run must finish, and v_m stay below 6 m/s: the reference's largest in
+    this band is about 4.5 m/s (4.519 at 11.875 Hz, where the FMU gives 4.519), the runaway 15-17."""
+    worst = 0.0
+    for frequency in np.linspace(9.0, 14.0, 201):
+        qc = qs.QuarterCar(qc_fmu, dict(control=1, road_amplitude=0.025, road_frequency=float(frequency)))
+        peak = 0.0
+        for k in range(3000):
+            qc.fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+            if k % 10 == 0:
+                peak = max(peak, qc.read()["v_m"])
+        qc.free()
+        worst = max(worst, peak)
+        assert peak < 6.0, f"{frequency:.3f} Hz: v_m reached {peak:.2f} m/s"
+    print(f"largest v_m over the scan: {worst:.2f} m/s")

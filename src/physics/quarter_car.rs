@@ -73,6 +73,7 @@ pub struct Road {
 
 impl Road {
     /// `(x_i, v_i, a_i)` at time `t`.
+    #[inline]
     pub fn at(&self, t: f64) -> (f64, f64, f64) {
         let (x, _, v, a) = self.with_rates(t);
         (x, v, a)
@@ -80,6 +81,7 @@ impl Road {
 
     /// `(x_i, dx_i/dt, v_i, dv_i/dt)`: the displacement's own rate differs
     /// from the velocity input when an importer gives inconsistent inputs.
+    #[inline]
     pub fn with_rates(&self, t: f64) -> (f64, f64, f64, f64) {
         let w = 2.0 * std::f64::consts::PI * self.frequency;
         // A co-simulated road has no built-in sine: skip the trigonometry.

@@ -8,7 +8,7 @@
 //! form in which stage `i` solves `W k_i = f(u_i) + sum_j C_ij k_j / h + h d_i
 //! df/dt`, with `u_i = y + sum_j A_ij k_j`).
 
-use super::lu::Lu;
+use super::lu::Solver;
 use super::{System, Tolerances};
 use nalgebra::{SMatrix, SVector};
 
@@ -194,14 +194,13 @@ pub fn step_with<S: System<N>, const N: usize>(
     };
     let (jacobian, dfdt) = linearization;
     let diagonal = 1.0 / (h * GAMMA);
-    let mut w = [[0.0; N]; N];
-    for (r, row) in w.iter_mut().enumerate() {
+    let mut rows = [[0.0; N]; N];
+    for (r, row) in rows.iter_mut().enumerate() {
         for (c, x) in row.iter_mut().enumerate() {
-            *x = -jacobian[(r, c)];
+            *x = jacobian[(r, c)];
         }
-        row[r] += diagonal;
     }
-    let Some(lu) = Lu::from_rows(w) else {
+    let Some(lu) = Solver::new(&rows, diagonal) else {
         return failed(y);
     };
     let y0: [f64; N] = (*y).into();

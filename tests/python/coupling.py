@@ -56,8 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from slave import Slave  # noqa: F401  (also the name docs/COSIMULATION.md imports from here)
 
 # The paper's quarter car (QuarterCar.toml defaults).
 M_S, M_U, K_S, K_T, C_T = 288.9, 28.6, 19960.0, 155900.0, 100.0
@@ -71,46 +70,6 @@ RECORD = CHASSIS_OUT + ("f", "i", "dfdv", "v_m", "branch")
 def skyhook_current(v_s: float, v_rel: float, k_sky: float = K_SKY, i_max: float = I_MAX) -> float:
     """Eq. 8 as QuarterCar.fmu implements it: on while v_s (v_s - v_u) >= 0 (v_rel = v_u - v_s)."""
     return min(k_sky * abs(v_s), i_max) if -v_s * v_rel >= 0.0 else 0.0
-
-
-class Slave:
-    """One FMU2Slave instance, initialized with the given start values; variables by name."""
-
-    _unzipped: dict = {}
-
-    def __init__(self, path, start_values=None, name=None, start_time=0.0, stop_time=None):
-        key = str(path)
-        if key not in Slave._unzipped:
-            Slave._unzipped[key] = (read_model_description(key), extract(key))
-        self.md, unzip = Slave._unzipped[key]
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.fmu = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=unzip,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=name or self.md.modelName,
-        )
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=float(start_time), stopTime=stop_time)
-        self.fmu.enterInitializationMode()
-        for pname, value in (start_values or {}).items():
-            var = self.vars[pname]
-            if var.type == "Real":
-                self.fmu.setReal([var.valueReference], [float(value)])
-            elif var.type == "Integer":
-                self.fmu.setInteger([var.valueReference], [int(value)])
-            elif var.type == "Boolean":
-                self.fmu.setBoolean([var.valueReference], [bool(value)])
-            else:
-                raise TypeError(var.type)
-        self.fmu.exitInitializationMode()
-
-    def vr(self, *names):
-        return [self.vars[n].valueReference for n in names]
-
-    def free(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
 
 
 @dataclass

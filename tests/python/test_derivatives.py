@@ -22,57 +22,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import read_model_description
 
 import qc_support as qs
+from slave import Slave
 
 DAMPER_OUTPUTS = ("f", "v_m")
 CAR_OUTPUTS = (
     "x_s", "x_u", "v_s", "v_u", "a_s", "a_u", "f", "i", "v_m", "x_rel", "v_rel", "f_tire", "x_road",
     "v_m_raw", "work_road", "dissipated_damper", "dissipated_tire", "energy",
 )
-
-
-class Slave:
-    """One initialized instance of an FMU, variables by name."""
-
-    _cache = {}
-
-    def __init__(self, path, start_values=None, name="slave"):
-        key = str(path)
-        if key not in Slave._cache:
-            Slave._cache[key] = (read_model_description(key), extract(key))
-        md, unzip = Slave._cache[key]
-        self.md = md
-        self.vars = {v.name: v for v in md.modelVariables}
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for pname, value in (start_values or {}).items():
-            var = self.vars[pname]
-            if var.type == "Real":
-                self.fmu.setReal([var.valueReference], [float(value)])
-            elif var.type == "Boolean":
-                self.fmu.setBoolean([var.valueReference], [bool(value)])
-            else:
-                self.fmu.setInteger([var.valueReference], [int(value)])
-        self.fmu.exitInitializationMode()
-
-    def vr(self, *names):
-        return [self.vars[n].valueReference for n in names]
-
-    def get(self, names):
-        return np.array(self.fmu.getReal(self.vr(*names)))
-
-    def set(self, **values):
-        self.fmu.setReal(self.vr(*values), list(values.values()))
-
-    def free(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
 
 
 @pytest.fixture(scope="module")

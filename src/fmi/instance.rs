@@ -479,14 +479,49 @@ impl<M: Model + Clone> Instance<M> {
         Ok((index, info))
     }
 
-    /// Outputs are up to date with the inputs, except in the Error state,
-    /// where the last good values stand (as for the getters).
+    /// Outputs are brought up to date with the inputs, except in the Error
+    /// state, where the getters and derivatives use the last good values as
+    /// they are: recalculating could only fail again.
     fn calculate_unless_error(&mut self) -> Result<(), String> {
         if self.state == FmiState::Error {
             Ok(())
         } else {
             self.calculate()
         }
+    }
+
+    /// Refuses a derivative call the FMU does not offer, unless it asks for nothing.
+    fn unless_empty(empty: bool, missing: &str) -> Result<Status, String> {
+        if empty {
+            Ok(Status::Ok)
+        } else {
+            Err(missing.to_string())
+        }
+    }
+
+    /// The model's derivatives for `outputs`, each finite, into `out`.
+    fn finite_into(
+        outputs: &[(usize, &'static VariableInfo)],
+        values: Vec<f64>,
+        what: &str,
+        out: &mut [f64],
+    ) -> Result<Status, String> {
+        if values.len() != outputs.len() {
+            return Err(format!(
+                "the model gave {} {what}s for {} outputs",
+                values.len(),
+                outputs.len()
+            ));
+        }
+        if let Some(((_, info), value)) = outputs.iter().zip(&values).find(|(_, v)| !v.is_finite())
+        {
+            return Err(format!(
+                "the {what} of {} is not finite ({value})",
+                Self::describe(info)
+            ));
+        }
+        out.copy_from_slice(&values);
+        Ok(Status::Ok)
     }
 
     /// `dvUnknown = (∂outputs/∂inputs) dvKnown` at the current point (FMI 2.0
@@ -501,12 +536,9 @@ impl<M: Model + Clone> Instance<M> {
         out: &mut [f64],
     ) -> Result<Status, String> {
         if !M::INFO.capabilities.provides_directional_derivative {
-            if unknowns.is_empty() {
-                return Ok(Status::Ok);
-            }
-            return Err(
-                "providesDirectionalDerivative is false: this FMU gives no directional derivatives"
-                    .into(),
+            return Self::unless_empty(
+                unknowns.is_empty(),
+                "providesDirectionalDerivative is false: this FMU gives no directional derivatives",
             );
         }
         Self::check_counts(knowns.len(), seed.len())?;
@@ -528,32 +560,39 @@ impl<M: Model + Clone> Instance<M> {
             }
             inputs.push((index, info.value_reference, direction));
         }
-        let mut outputs = Vec::with_capacity(unknowns.len());
-        for &vr in unknowns {
-            outputs.push(Self::real_output(vr)?);
-        }
+        let outputs = unknowns
+            .iter()
+            .map(|&vr| Self::real_output(vr))
+            .collect::<Result<Vec<_>, _>>()?;
         self.calculate_unless_error()?;
-        let mut results = Vec::with_capacity(outputs.len());
-        for (output, info) in outputs {
-            let mut sum = 0.0;
+        // The pairs the dependencies allow, with the slot and seed they add to.
+        let mut pairs = Vec::new();
+        let mut terms = Vec::new();
+        for (slot, (output, info)) in outputs.iter().enumerate() {
             for &(input, input_vr, direction) in &inputs {
                 if direction != 0.0 && info.depends_on.contains(&input_vr) {
-                    sum += self
-                        .model
-                        .output_partial(&self.vars, self.time, output, input)?
-                        * direction;
+                    pairs.push((*output, input));
+                    terms.push((slot, direction));
                 }
             }
-            if !sum.is_finite() {
-                return Err(format!(
-                    "the directional derivative of {} is not finite ({sum})",
-                    Self::describe(info)
-                ));
-            }
-            results.push(sum);
         }
-        out.copy_from_slice(&results);
-        Ok(Status::Ok)
+        let partials = if pairs.is_empty() {
+            Vec::new()
+        } else {
+            self.model.output_partials(&self.vars, self.time, &pairs)?
+        };
+        if partials.len() != pairs.len() {
+            return Err(format!(
+                "the model gave {} partials for {} pairs",
+                partials.len(),
+                pairs.len()
+            ));
+        }
+        let mut sums = vec![0.0; outputs.len()];
+        for ((slot, direction), partial) in terms.into_iter().zip(partials) {
+            sums[slot] += partial * direction;
+        }
+        Self::finite_into(&outputs, sums, "directional derivative", out)
     }
 
     /// First derivatives of outputs at the current communication point.
@@ -565,11 +604,9 @@ impl<M: Model + Clone> Instance<M> {
     ) -> Result<Status, String> {
         let max_order = M::INFO.capabilities.max_output_derivative_order;
         if max_order == 0 {
-            if vrs.is_empty() {
-                return Ok(Status::Ok);
-            }
-            return Err(
-                "maxOutputDerivativeOrder is 0: this FMU gives no output derivatives".into(),
+            return Self::unless_empty(
+                vrs.is_empty(),
+                "maxOutputDerivativeOrder is 0: this FMU gives no output derivatives",
             );
         }
         Self::check_counts(vrs.len(), orders.len())?;
@@ -586,19 +623,14 @@ impl<M: Model + Clone> Instance<M> {
             outputs.push((index, info));
         }
         self.calculate_unless_error()?;
-        let mut results = Vec::with_capacity(outputs.len());
-        for (index, info) in outputs {
-            let rate = self.model.output_derivative(&self.vars, self.time, index)?;
-            if !rate.is_finite() {
-                return Err(format!(
-                    "the time derivative of {} is not finite ({rate})",
-                    Self::describe(info)
-                ));
-            }
-            results.push(rate);
+        if outputs.is_empty() {
+            return Ok(Status::Ok);
         }
-        values.copy_from_slice(&results);
-        Ok(Status::Ok)
+        let indices: Vec<usize> = outputs.iter().map(|(index, _)| *index).collect();
+        let rates = self
+            .model
+            .output_derivatives(&self.vars, self.time, &indices)?;
+        Self::finite_into(&outputs, rates, "time derivative", values)
     }
 
     fn set_values<T: Copy>(
@@ -640,10 +672,8 @@ impl<M: Model + Clone> Instance<M> {
         for &vr in vrs {
             indices.push(Self::lookup(kind, vr)?.0);
         }
-        // In the Error state the getters return the last good values as they
-        // are: recalculating could only fail again.
-        if !vrs.is_empty() && self.state != FmiState::Error {
-            self.calculate()?;
+        if !vrs.is_empty() {
+            self.calculate_unless_error()?;
         }
         for (slot, index) in values.iter_mut().zip(indices) {
             *slot = load(&self.vars, index);

@@ -73,32 +73,32 @@ pub trait Model: Send + 'static {
         Err("this model does not interpolate inputs".into())
     }
 
-    /// `∂output/∂input` at the current communication point, for an output and
-    /// a Real input it depends on directly (the declaration's `depends_on`;
-    /// the runtime answers 0 for the other pairs). Discrete state, such as a
-    /// hysteresis branch, is held. Asked only when the model declares
+    /// `∂output/∂input` for each `(output, input)` pair at the current
+    /// communication point, discrete state (such as a hysteresis branch) held.
+    /// The runtime asks only for pairs where the declaration's `depends_on`
+    /// lists the input, all of one call at once (so the model evaluates its
+    /// sensitivities once), and only when the model declares
     /// `providesDirectionalDerivative`.
-    fn output_partial(
+    fn output_partials(
         &self,
         vars: &Self::Variables,
         time: f64,
-        output: usize,
-        input: usize,
-    ) -> Result<f64, String> {
-        let _ = (vars, time, output, input);
+        pairs: &[(usize, usize)],
+    ) -> Result<Vec<f64>, String> {
+        let _ = (vars, time, pairs);
         Err("this model gives no directional derivatives".into())
     }
 
-    /// First time derivative of the Real output at `output` at the current
+    /// First time derivatives of the Real outputs at `outputs` at the current
     /// communication point, the inputs following the derivatives set for them.
     /// Asked only when the model declares `maxOutputDerivativeOrder >= 1`.
-    fn output_derivative(
+    fn output_derivatives(
         &self,
         vars: &Self::Variables,
         time: f64,
-        output: usize,
-    ) -> Result<f64, String> {
-        let _ = (vars, time, output);
+        outputs: &[usize],
+    ) -> Result<Vec<f64>, String> {
+        let _ = (vars, time, outputs);
         Err("this model gives no output derivatives".into())
     }
 

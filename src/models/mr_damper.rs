@@ -337,40 +337,38 @@ impl Model for MrDamper {
         Ok(())
     }
 
-    fn output_partial(
+    fn output_partials(
         &self,
         vars: &Variables,
         _time: f64,
-        output: usize,
-        input: usize,
-    ) -> Result<f64, String> {
+        pairs: &[(usize, usize)],
+    ) -> Result<Vec<f64>, String> {
         let sensitivity = self.sensitivity(vars, &self.point(vars));
         let force = &sensitivity.force;
         let dvm_dv = sensitivity.peak_velocity_dvelocity;
-        Ok(
-            match (
-                VARIABLES[output].value_reference,
-                VARIABLES[input].value_reference,
-            ) {
-                (vr::F, vr::V) => force.dforce_dvelocity + force.dforce_dpeak_velocity * dvm_dv,
-                (vr::F, vr::I) => force.dforce_dcurrent,
-                (vr::V_M, vr::V) => dvm_dv,
-                _ => 0.0,
-            },
-        )
+        let partial = |&(output, input): &(usize, usize)| match (
+            VARIABLES[output].value_reference,
+            VARIABLES[input].value_reference,
+        ) {
+            (vr::F, vr::V) => force.dforce_dvelocity + force.dforce_dpeak_velocity * dvm_dv,
+            (vr::F, vr::I) => force.dforce_dcurrent,
+            (vr::V_M, vr::V) => dvm_dv,
+            _ => 0.0,
+        };
+        Ok(pairs.iter().map(partial).collect())
     }
 
     /// Along the inputs' supplied derivatives, or else `v` changing at the
     /// damper's own acceleration and `i` held (as the model holds it).
-    fn output_derivative(
+    fn output_derivatives(
         &self,
         vars: &Variables,
         _time: f64,
-        output: usize,
-    ) -> Result<f64, String> {
+        outputs: &[usize],
+    ) -> Result<Vec<f64>, String> {
         let sensitivity = self.sensitivity(vars, &self.point(vars));
         let force = &sensitivity.force;
-        match VARIABLES[output].value_reference {
+        let rate = |&output: &usize| match VARIABLES[output].value_reference {
             vr::F => Ok(force.dforce_dvelocity * sensitivity.velocity_rate
                 + force.dforce_dcurrent * self.current_derivative.unwrap_or(0.0)
                 + force.dforce_dpeak_velocity * sensitivity.peak_velocity_rate),
@@ -379,7 +377,8 @@ impl Model for MrDamper {
                 "{} has no time derivative here",
                 VARIABLES[output].name
             )),
-        }
+        };
+        outputs.iter().map(rate).collect()
     }
 
     fn set_input_derivative(&mut self, index: usize, value: f64) -> Result<(), String> {

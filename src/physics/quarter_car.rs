@@ -389,7 +389,7 @@ impl QuarterCar {
                     sprung_acceleration: a,
                     unsprung_acceleration: a,
                     damper_force: force,
-                    current: duty.weight * duty.on_current,
+                    current: duty.weight * duty.on.current,
                     control_state: ControlState::Locked,
                     raw_peak_velocity: 0.0,
                     tire_force,
@@ -682,6 +682,8 @@ pub struct RoadSensitivity {
 /// own rates: for a master that extrapolates the outputs over its step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EvaluationRates {
+    /// The point's evaluation the rates belong to.
+    pub evaluation: Evaluation,
     /// `dy/dt`.
     pub state: State,
     pub sprung_jerk: f64,
@@ -694,13 +696,13 @@ pub struct EvaluationRates {
     pub road_displacement: f64,
 }
 
-/// While locked, the switch's duty cycle: `(weight, on-current, f_on, f_off,
-/// the on side)`; the current is `weight * on-current`.
+/// While locked, the switch's duty cycle: the forces of the side whose current
+/// is on and of the other, and the weight of the on side, so that the current
+/// is `weight * on.current`.
 struct Duty {
     weight: f64,
-    on_current: f64,
-    on_force: f64,
-    off_force: f64,
+    on: Forces,
+    off: Forces,
     on_side: Side,
 }
 
@@ -720,9 +722,8 @@ impl QuarterCar {
         };
         Duty {
             weight,
-            on_current: on.current,
-            on_force: on.force,
-            off_force: off.force,
+            on,
+            off,
             on_side,
         }
     }
@@ -757,7 +758,7 @@ impl QuarterCar {
                         unsprung_acceleration: d_a,
                         damper_force: d_force,
                         current: if interior {
-                            duty.on_current * d_force / (duty.on_force - duty.off_force)
+                            duty.on.current * d_force / (duty.on.force - duty.off.force)
                         } else {
                             0.0
                         },
@@ -773,8 +774,7 @@ impl QuarterCar {
     /// from the analytic Jacobian, and the forces from Newton's law.
     pub fn evaluation_rates(&self, mode: &Mode, t: f64, y: &State) -> EvaluationRates {
         let e = self.evaluate(mode, t, y);
-        let rate = self.rhs(mode, t, y);
-        let (jacobian, explicit) = self.jacobian(mode, t, y);
+        let (rate, (jacobian, explicit)) = self.rhs_and_jacobian(mode, t, y);
         let second = jacobian * rate + explicit;
         let (_, dx_i, _, a_i) = self.road.with_rates(t);
         let (sprung_jerk, unsprung_jerk) = (second[V_S], second[V_U]);
@@ -801,29 +801,25 @@ impl QuarterCar {
                 let weight_rate = if duty.weight > 0.0 && duty.weight < 1.0 {
                     // v stays 0, so the two forces move with v_s (through the
                     // current) and v_m only.
-                    let side_rate = |side: Side| {
-                        let f = self.forces(y, branch, side, 0.0);
+                    let side_rate = |f: &Forces| {
                         f.dforce_dsprung_velocity * rate[V_S]
                             + f.dforce_dpeak_velocity * rate[PEAK_VELOCITY]
                     };
-                    let off_side = match duty.on_side {
-                        Side::Compression => Side::Rebound,
-                        Side::Rebound => Side::Compression,
-                    };
-                    let (on_rate, off_rate) = (side_rate(duty.on_side), side_rate(off_side));
-                    let span = duty.on_force - duty.off_force;
+                    let (on_rate, off_rate) = (side_rate(&duty.on), side_rate(&duty.off));
+                    let span = duty.on.force - duty.off.force;
                     (damper_force - off_rate) / span
-                        - (e.damper_force - duty.off_force) * (on_rate - off_rate) / (span * span)
+                        - (e.damper_force - duty.off.force) * (on_rate - off_rate) / (span * span)
                 } else {
                     0.0
                 };
                 (
                     0.0,
-                    weight_rate * duty.on_current + duty.weight * on_current_rate,
+                    weight_rate * duty.on.current + duty.weight * on_current_rate,
                 )
             }
         };
         EvaluationRates {
+            evaluation: e,
             state: rate,
             sprung_jerk,
             unsprung_jerk,
@@ -861,6 +857,15 @@ mod tests {
             },
         )
     }
+
+    /// The two controls the paper compares, with its values.
+    const CONTROLS: [Control; 2] = [
+        Control::Passive { current: 0.5 },
+        Control::Skyhook {
+            gain: 7.0,
+            max_current: 1.0,
+        },
+    ];
 
     fn sample_state() -> State {
         State::from([0.004, 0.05, -0.002, -0.09, 0.11, 0.3])
@@ -915,13 +920,7 @@ mod tests {
 
     #[test]
     fn analytic_jacobian_matches_finite_differences() {
-        for control in [
-            Control::Passive { current: 0.5 },
-            Control::Skyhook {
-                gain: 7.0,
-                max_current: 1.0,
-            },
-        ] {
+        for control in CONTROLS {
             let q = car(control);
             for mode in [
                 Mode::Moving {
@@ -975,13 +974,7 @@ mod tests {
     fn shared_right_hand_side_is_bit_for_bit_rhs() {
         // The solver takes the right-hand side from rhs_and_jacobian at step
         // starts and from rhs inside steps: they must agree exactly.
-        for control in [
-            Control::Passive { current: 0.5 },
-            Control::Skyhook {
-                gain: 7.0,
-                max_current: 1.0,
-            },
-        ] {
+        for control in CONTROLS {
             let q = car(control);
             for branch in [Branch::Accelerating, Branch::Decelerating] {
                 for mode in [
@@ -1013,13 +1006,7 @@ mod tests {
 
     #[test]
     fn evaluation_from_a_known_rate_matches() {
-        for control in [
-            Control::Passive { current: 0.5 },
-            Control::Skyhook {
-                gain: 7.0,
-                max_current: 1.0,
-            },
-        ] {
+        for control in CONTROLS {
             let q = car(control);
             for mode in [
                 Mode::Moving {

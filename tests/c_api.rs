@@ -1065,107 +1065,53 @@ fn refused_unknown_status_kinds_and_unsupported_queries() {
             |s| s.string_status(kind).0,
         );
     }
-    check_refusal(
-        "directional derivative of an input",
-        "fmi2GetDirectionalDerivative",
-        "is not an output",
-        to_step_complete,
-        |s| {
-            let (unknown, known, seed, mut out) = ([vr::V], [vr::V], [1.0], [0.0]);
-            // SAFETY: arrays of the lengths passed.
-            unsafe {
-                (fmi().fmi2GetDirectionalDerivative)(
-                    s.c,
-                    unknown.as_ptr(),
-                    1,
-                    known.as_ptr(),
-                    1,
-                    seed.as_ptr(),
-                    out.as_mut_ptr(),
-                )
-            }
-        },
-    );
-    check_refusal(
-        "directional derivative with respect to a parameter",
-        "fmi2GetDirectionalDerivative",
-        "is not an input",
-        to_step_complete,
-        |s| {
-            let (unknown, known, seed, mut out) = ([vr::F], [vr::A0], [1.0], [0.0]);
-            // SAFETY: arrays of the lengths passed.
-            unsafe {
-                (fmi().fmi2GetDirectionalDerivative)(
-                    s.c,
-                    unknown.as_ptr(),
-                    1,
-                    known.as_ptr(),
-                    1,
-                    seed.as_ptr(),
-                    out.as_mut_ptr(),
-                )
-            }
-        },
-    );
-    check_refusal(
-        "directional derivative with a NaN seed",
-        "fmi2GetDirectionalDerivative",
-        "seeds must be finite",
-        to_step_complete,
-        |s| {
-            let (unknown, known, seed, mut out) = ([vr::F], [vr::V], [f64::NAN], [0.0]);
-            // SAFETY: arrays of the lengths passed.
-            unsafe {
-                (fmi().fmi2GetDirectionalDerivative)(
-                    s.c,
-                    unknown.as_ptr(),
-                    1,
-                    known.as_ptr(),
-                    1,
-                    seed.as_ptr(),
-                    out.as_mut_ptr(),
-                )
-            }
-        },
-    );
-    check_refusal(
-        "second output derivative",
-        "fmi2GetRealOutputDerivatives",
-        "maxOutputDerivativeOrder is 1",
-        to_step_complete,
-        |s| {
-            let (vrs, order, mut out) = ([vr::F], [2], [0.0]);
-            // SAFETY: arrays of the length passed.
-            unsafe {
-                (fmi().fmi2GetRealOutputDerivatives)(
-                    s.c,
-                    vrs.as_ptr(),
-                    1,
-                    order.as_ptr(),
-                    out.as_mut_ptr(),
-                )
-            }
-        },
-    );
-    check_refusal(
-        "output derivative of an input",
-        "fmi2GetRealOutputDerivatives",
-        "is not an output",
-        to_step_complete,
-        |s| {
-            let (vrs, order, mut out) = ([vr::V], [1], [0.0]);
-            // SAFETY: arrays of the length passed.
-            unsafe {
-                (fmi().fmi2GetRealOutputDerivatives)(
-                    s.c,
-                    vrs.as_ptr(),
-                    1,
-                    order.as_ptr(),
-                    out.as_mut_ptr(),
-                )
-            }
-        },
-    );
+    for (what, needle, unknown, known, seed) in [
+        ("of an input", "is not an output", vr::V, vr::V, 1.0),
+        (
+            "with respect to a parameter",
+            "is not an input",
+            vr::F,
+            vr::A0,
+            1.0,
+        ),
+        (
+            "with a NaN seed",
+            "seeds must be finite",
+            vr::F,
+            vr::V,
+            f64::NAN,
+        ),
+    ] {
+        check_refusal(
+            &format!("directional derivative {what}"),
+            "fmi2GetDirectionalDerivative",
+            needle,
+            to_step_complete,
+            |s| s.directional_derivative(&[unknown], &[known], &[seed]).0,
+        );
+    }
+    for (what, needle, output, order) in [
+        (
+            "second output derivative",
+            "maxOutputDerivativeOrder is 1",
+            vr::F,
+            2,
+        ),
+        (
+            "output derivative of an input",
+            "is not an output",
+            vr::V,
+            1,
+        ),
+    ] {
+        check_refusal(
+            what,
+            "fmi2GetRealOutputDerivatives",
+            needle,
+            to_step_complete,
+            |s| s.output_derivatives(&[output], &[order]).0,
+        );
+    }
     check_refusal(
         "serialize with a wrong size",
         "fmi2SerializeFMUstate",

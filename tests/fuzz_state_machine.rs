@@ -1390,34 +1390,26 @@ impl Harness {
                         Self::error()
                     },
                 );
-                let (unknown, known, seed, mut out) = (
-                    [desc.first("output").vr],
-                    [desc.first("input").vr],
-                    [1.0],
-                    [f64::NAN],
-                );
-                let status = self.call("fmi2GetDirectionalDerivative", expect, |s| unsafe {
-                    // SAFETY: arrays of n elements, or NULL for n = 0.
+                let (unknown, known) = (desc.first("output").vr, desc.first("input").vr);
+                let mut out = vec![f64::NAN];
+                let status = self.call("fmi2GetDirectionalDerivative", expect, |s| {
                     if n == 0 {
-                        (fmi().fmi2GetDirectionalDerivative)(
-                            s.c,
-                            null(),
-                            0,
-                            null(),
-                            0,
-                            null(),
-                            null_mut(),
-                        )
+                        // SAFETY: NULL arrays for n = 0.
+                        unsafe {
+                            (fmi().fmi2GetDirectionalDerivative)(
+                                s.c,
+                                null(),
+                                0,
+                                null(),
+                                0,
+                                null(),
+                                null_mut(),
+                            )
+                        }
                     } else {
-                        (fmi().fmi2GetDirectionalDerivative)(
-                            s.c,
-                            unknown.as_ptr(),
-                            1,
-                            known.as_ptr(),
-                            1,
-                            seed.as_ptr(),
-                            out.as_mut_ptr(),
-                        )
+                        let status;
+                        (status, out) = s.directional_derivative(&[unknown], &[known], &[1.0]);
+                        status
                     }
                 })?;
                 if n > 0 && status == OK && !out[0].is_finite() {
@@ -1438,19 +1430,18 @@ impl Harness {
                         Self::error()
                     },
                 );
-                let (vrs, orders, mut out) = ([desc.first("output").vr], [1 as c_int], [f64::NAN]);
-                let status = self.call("fmi2GetRealOutputDerivatives", expect, |s| unsafe {
-                    // SAFETY: arrays of n elements, or NULL for n = 0.
+                let output = desc.first("output").vr;
+                let mut out = vec![f64::NAN];
+                let status = self.call("fmi2GetRealOutputDerivatives", expect, |s| {
                     if n == 0 {
-                        (fmi().fmi2GetRealOutputDerivatives)(s.c, null(), 0, null(), null_mut())
+                        // SAFETY: NULL arrays for n = 0.
+                        unsafe {
+                            (fmi().fmi2GetRealOutputDerivatives)(s.c, null(), 0, null(), null_mut())
+                        }
                     } else {
-                        (fmi().fmi2GetRealOutputDerivatives)(
-                            s.c,
-                            vrs.as_ptr(),
-                            1,
-                            orders.as_ptr(),
-                            out.as_mut_ptr(),
-                        )
+                        let status;
+                        (status, out) = s.output_derivatives(&[output], &[1]);
+                        status
                     }
                 })?;
                 if n > 0 && status == OK && !out[0].is_finite() {

@@ -338,6 +338,43 @@ impl Sim {
         let s = unsafe { (fmi().fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         (s, out)
     }
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> (Status, Vec<f64>) {
+        assert_eq!(knowns.len(), seed.len());
+        let mut out = vec![f64::NAN; unknowns.len()];
+        // SAFETY: arrays of the lengths passed.
+        let s = unsafe {
+            (fmi().fmi2GetDirectionalDerivative)(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (s, out)
+    }
+    pub fn output_derivatives(&mut self, vrs: &[u32], orders: &[i32]) -> (Status, Vec<f64>) {
+        assert_eq!(vrs.len(), orders.len());
+        let mut out = vec![f64::NAN; vrs.len()];
+        // SAFETY: arrays of the length passed.
+        let s = unsafe {
+            (fmi().fmi2GetRealOutputDerivatives)(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (s, out)
+    }
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: arrays of the length passed.

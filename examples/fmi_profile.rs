@@ -2,19 +2,11 @@
 //! solver behind it (`valgrind --tool=callgrind`). `CASE` picks the run:
 //! `skyhook` (default: k = 7, 2.5 cm at 1.2 Hz), `passive` (0.5 A, 1.25 cm at
 //! 1.2 Hz) or `skyhook10` (2.5 cm at 10 Hz); `TOLERANCE` the solver tolerance.
-#[path = "../src/bin/fmu/importer.rs"]
-mod importer;
-use mr_suspension::models::quarter_car::{GUID, vr};
+mod common;
+use mr_suspension::models::quarter_car::vr;
 
 fn main() {
-    let exe = std::env::current_exe().unwrap();
-    let lib = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("deps/libmr_suspension.so");
-    let bin = importer::Binary::load(&lib).unwrap();
+    let bin = common::library();
     let case = std::env::var("CASE").unwrap_or_else(|_| "skyhook".into());
     let (control, amplitude, frequency) = match case.as_str() {
         "skyhook" => (1, 0.025, 1.2),
@@ -25,20 +17,7 @@ fn main() {
     let tolerance: f64 = std::env::var("TOLERANCE")
         .map(|s| s.parse().unwrap())
         .unwrap_or(1e-6);
-    let mut s = importer::Instance::new(&bin, "p", GUID, None, false).unwrap();
-    s.set_integer(&[vr::CONTROL], &[control]);
-    s.set_real(
-        &[
-            vr::ROAD_AMPLITUDE,
-            vr::ROAD_FREQUENCY,
-            vr::I_PASSIVE,
-            vr::TOLERANCE,
-        ],
-        &[amplitude, frequency, 0.5, tolerance],
-    );
-    s.setup_experiment(0.0, None);
-    s.enter_initialization_mode();
-    s.exit_initialization_mode();
+    let mut s = common::quarter_car(&bin, control, amplitude, frequency, tolerance);
     for k in 0..20000 {
         assert_eq!(s.do_step(k as f64 * 1e-3, 1e-3), 0);
     }

@@ -1,20 +1,12 @@
 //! Wall time of QuarterCar.fmu through the C API for the three reference runs
 //! (same durations as reference/quarter_car_reference.py), at two tolerances,
 //! for the README's comparison with the reference solution's timing.
-#[path = "../src/bin/fmu/importer.rs"]
-mod importer;
-use mr_suspension::models::quarter_car::{GUID, vr};
+mod common;
+use mr_suspension::models::quarter_car::vr;
 use std::time::Instant;
 
 fn main() {
-    let exe = std::env::current_exe().unwrap();
-    let lib = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("deps/libmr_suspension.so");
-    let bin = importer::Binary::load(&lib).unwrap();
+    let bin = common::library();
     let runs = [
         ("passive_0.5A_12.5mm_1.2Hz", 0, 0.0125, 1.2, 4.0),
         ("skyhook_25mm_1.2Hz", 1, 0.025, 1.2, 4.0),
@@ -28,20 +20,7 @@ fn main() {
             let mut best = f64::INFINITY;
             let mut steps = 0;
             for _ in 0..5 {
-                let mut s = importer::Instance::new(&bin, "t", GUID, None, false).unwrap();
-                s.set_integer(&[vr::CONTROL], &[control]);
-                s.set_real(
-                    &[
-                        vr::ROAD_AMPLITUDE,
-                        vr::ROAD_FREQUENCY,
-                        vr::I_PASSIVE,
-                        vr::TOLERANCE,
-                    ],
-                    &[amplitude, frequency, 0.5, tolerance],
-                );
-                s.setup_experiment(0.0, None);
-                s.enter_initialization_mode();
-                s.exit_initialization_mode();
+                let mut s = common::quarter_car(&bin, control, amplitude, frequency, tolerance);
                 let started = Instant::now();
                 let n = (stop / 1e-3f64).round() as usize;
                 for k in 0..n {

@@ -1,61 +1,14 @@
 //! Rough timing of the quarter-car solver without the FMI layer.
-use mr_suspension::physics::mr_damper::{Branch, DamperParameters};
-use mr_suspension::physics::quarter_car::*;
+mod common;
+
 use mr_suspension::solver::*;
 use std::time::Instant;
 
 fn main() {
-    for (control, amp, freq) in [
-        (Control::Passive { current: 0.5 }, 0.0125, 1.2),
-        (
-            Control::Skyhook {
-                gain: 7.0,
-                max_current: 1.0,
-            },
-            0.025,
-            1.2,
-        ),
-        (
-            Control::Skyhook {
-                gain: 7.0,
-                max_current: 1.0,
-            },
-            0.025,
-            10.0,
-        ),
-    ] {
-        let q = QuarterCar::new(
-            288.9,
-            28.6,
-            19960.0,
-            155900.0,
-            100.0,
-            DamperParameters::TABLE_1,
-            2.0 * std::f64::consts::PI * 0.25,
-            control,
-            Road {
-                amplitude: amp,
-                frequency: freq,
-                input_time: 0.0,
-                input_displacement: 0.0,
-                input_displacement_rate: 0.0,
-                input_velocity: 0.0,
-                input_acceleration: 0.0,
-            },
-        );
-        let tol = Tolerances {
-            relative: std::env::var("TOL")
-                .map(|s| s.parse().unwrap())
-                .unwrap_or(1e-6),
-            nominal: State::from([0.01, 0.1, 0.01, 0.1, 0.1, 1.0]),
-            max_step: 0.005,
-        };
-        let mut y = State::zeros();
-        let mut mode = Mode::Moving {
-            branch: Branch::Accelerating,
-            side: Side::Compression,
-        };
-        let mut integ = Integrator::new(1e-4);
+    for (control, amp, freq) in common::RUNS {
+        let q = common::car(control, amp, freq);
+        let tol = common::tolerances();
+        let (mut y, mut mode, mut integ) = common::at_rest();
         let mut t = 0.0;
         let start = Instant::now();
         let n = 20000;

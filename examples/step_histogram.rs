@@ -1,62 +1,14 @@
 //! Where the steps go: internal steps per 1 ms communication step and the
 //! step size the controller asks for, per run (TOL env var).
-use mr_suspension::physics::mr_damper::{Branch, DamperParameters};
-use mr_suspension::physics::quarter_car::*;
+mod common;
+
 use mr_suspension::solver::*;
 
 fn main() {
-    let tol_rel: f64 = std::env::var("TOL")
-        .map(|s| s.parse().unwrap())
-        .unwrap_or(1e-6);
-    for (control, amp, freq) in [
-        (Control::Passive { current: 0.5 }, 0.0125, 1.2),
-        (
-            Control::Skyhook {
-                gain: 7.0,
-                max_current: 1.0,
-            },
-            0.025,
-            1.2,
-        ),
-        (
-            Control::Skyhook {
-                gain: 7.0,
-                max_current: 1.0,
-            },
-            0.025,
-            10.0,
-        ),
-    ] {
-        let q = QuarterCar::new(
-            288.9,
-            28.6,
-            19960.0,
-            155900.0,
-            100.0,
-            DamperParameters::TABLE_1,
-            2.0 * std::f64::consts::PI * 0.25,
-            control,
-            Road {
-                amplitude: amp,
-                frequency: freq,
-                input_time: 0.0,
-                input_displacement: 0.0,
-                input_displacement_rate: 0.0,
-                input_velocity: 0.0,
-                input_acceleration: 0.0,
-            },
-        );
-        let tol = Tolerances {
-            relative: tol_rel,
-            nominal: State::from([0.01, 0.1, 0.01, 0.1, 0.1, 1.0]),
-            max_step: 0.005,
-        };
-        let mut y = State::zeros();
-        let mut mode = Mode::Moving {
-            branch: Branch::Accelerating,
-            side: Side::Compression,
-        };
-        let mut integ = Integrator::new(1e-4);
+    for (control, amp, freq) in common::RUNS {
+        let q = common::car(control, amp, freq);
+        let tol = common::tolerances();
+        let (mut y, mut mode, mut integ) = common::at_rest();
         let mut t = 0.0;
         let n = 20000;
         let mut per = [0u64; 8];
@@ -100,7 +52,8 @@ fn main() {
         }
         let s = integ.statistics;
         println!(
-            "{control:?} {amp} {freq} tol {tol_rel:e}: {:.3} steps/ms, {} rejected ({} in or after event intervals), {} events",
+            "{control:?} {amp} {freq} tol {:e}: {:.3} steps/ms, {} rejected ({} in or after event intervals), {} events",
+            tol.relative,
             s.steps as f64 / n as f64,
             s.rejected,
             rej_event,

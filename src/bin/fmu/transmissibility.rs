@@ -3,7 +3,7 @@
 
 use crate::measure::{Window, harmonic, mean, peak_to_peak_solver, relative_change, switches};
 use crate::plot::{Panel, Series, color, plot};
-use crate::run::{Unpacked, quarter_car_run};
+use crate::run::{QuarterCarRun, Unpacked, quarter_car_run};
 use mr_suspension::models::quarter_car::vr;
 use plotters::prelude::{BLACK, SeriesLabelPosition};
 use rayon::prelude::*;
@@ -17,6 +17,31 @@ pub struct Controller {
     pub control: i32,
     pub i_passive: f64,
     pub k_sky: f64,
+}
+
+impl Controller {
+    /// QuarterCar.fmu under this controller on the built-in sine, 1 ms steps.
+    fn run(
+        &self,
+        fmu: &Unpacked,
+        amplitude: f64,
+        frequency: f64,
+        stop: f64,
+    ) -> Result<QuarterCarRun, String> {
+        quarter_car_run(
+            fmu,
+            &[
+                (vr::ROAD_AMPLITUDE, amplitude),
+                (vr::ROAD_FREQUENCY, frequency),
+                (vr::I_PASSIVE, self.i_passive),
+                (vr::K_SKY, self.k_sky),
+            ],
+            &[(vr::CONTROL, self.control)],
+            &[],
+            stop,
+            STEP,
+        )
+    }
 }
 
 pub const CONTROLLERS: [Controller; 3] = [
@@ -193,19 +218,7 @@ fn run_point(
         seconds: 0.0,
         error: None,
     };
-    let result = quarter_car_run(
-        fmu,
-        &[
-            (vr::ROAD_AMPLITUDE, amplitude),
-            (vr::ROAD_FREQUENCY, frequency),
-            (vr::I_PASSIVE, c.i_passive),
-            (vr::K_SKY, c.k_sky),
-        ],
-        &[(vr::CONTROL, c.control)],
-        &[],
-        stop,
-        STEP,
-    );
+    let result = c.run(fmu, amplitude, frequency, stop);
     match result {
         Ok(run) => {
             let road = amplitude * (2.0 * PI * frequency).powi(2);
@@ -332,19 +345,7 @@ pub fn long_runs(fmu: &Unpacked, sweep: &Sweep) -> Vec<LongRun> {
                 windows: Vec::new(),
                 error: None,
             };
-            let run = quarter_car_run(
-                fmu,
-                &[
-                    (vr::ROAD_AMPLITUDE, amplitude),
-                    (vr::ROAD_FREQUENCY, frequency),
-                    (vr::I_PASSIVE, c.i_passive),
-                    (vr::K_SKY, c.k_sky),
-                ],
-                &[(vr::CONTROL, c.control)],
-                &[],
-                LONG_STOP,
-                STEP,
-            );
+            let run = c.run(fmu, amplitude, frequency, LONG_STOP);
             match run {
                 Ok(run) => {
                     let road = amplitude * (2.0 * PI * frequency).powi(2);

@@ -8,45 +8,22 @@ derivatives), so row k of a result belongs to t_k and to the inputs at t_k.
 from __future__ import annotations
 
 import numpy as np
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
+
+from slave import Slave
 
 REAL_OUTPUTS = ("f", "v_m", "x", "a", "v_m_raw", "f_t", "v_h")
 ALL_OUTPUTS = REAL_OUTPUTS + ("branch",)
 
 
-class Damper:
+class Damper(Slave):
     """One instance of MRDamper.fmu, initialized with the given parameters."""
 
-    def __init__(self, unzip_dir, name="damper", parameters=None, model_description=None, start_time=0.0):
-        md = model_description or read_model_description(unzip_dir)
-        self.md = md
-        by_name = {v.name: v for v in md.modelVariables}
-        self.variables = by_name
-        self.fmu = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=str(unzip_dir),
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=float(start_time))
-        self.fmu.enterInitializationMode()
-        for pname, value in (parameters or {}).items():
-            var = by_name[pname]
-            if var.type == "Real":
-                self.fmu.setReal([var.valueReference], [float(value)])
-            elif var.type == "Boolean":
-                self.fmu.setBoolean([var.valueReference], [bool(value)])
-            elif var.type == "Integer":
-                self.fmu.setInteger([var.valueReference], [int(value)])
-            else:
-                raise TypeError(var.type)
-        self.fmu.exitInitializationMode()
-        self._vr_in = [by_name["v"].valueReference, by_name["i"].valueReference]
-        self._vr_v = [by_name["v"].valueReference]
-        self._vr_real = [by_name[n].valueReference for n in REAL_OUTPUTS]
-        self._vr_branch = [by_name["branch"].valueReference]
+    def __init__(self, unzip_dir, name="damper", parameters=None, start_time=0.0):
+        super().__init__(unzip_dir, parameters, name, start_time=start_time)
+        self._vr_in = self.vr("v", "i")
+        self._vr_v = self.vr("v")
+        self._vr_real = self.vr(*REAL_OUTPUTS)
+        self._vr_branch = self.vr("branch")
 
     def set_inputs(self, v, i, dvdt=None):
         self.fmu.setReal(self._vr_in, [float(v), float(i)])
@@ -60,11 +37,6 @@ class Damper:
 
     def step(self, t, h):
         self.fmu.doStep(currentCommunicationPoint=float(t), communicationStepSize=float(h))
-
-    def free(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-
 
 def empty_record(n):
     rec = {name: np.empty(n) for name in REAL_OUTPUTS}

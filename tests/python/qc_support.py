@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+
+from slave import Slave
 
 HERE = Path(__file__).resolve().parent
 REPO_ROOT = HERE.parents[1]
@@ -128,45 +128,18 @@ class Run:
         return self.t if key == "time" else self.out[key]
 
 
-class QuarterCar:
+class QuarterCar(Slave):
     """One instance of QuarterCar.fmu with the given start values."""
 
-    _cache = {}
-
     def __init__(self, path: Path, start_values: dict, name="qc"):
-        key = str(path)
-        if key not in QuarterCar._cache:
-            QuarterCar._cache[key] = (read_model_description(key), extract(key))
-        md, unzip = QuarterCar._cache[key]
-        self.vars = {v.name: v for v in md.modelVariables}
-        self.fmu = FMU2Slave(
-            guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name
-        )
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for pname, value in start_values.items():
-            var = self.vars[pname]
-            if var.type == "Real":
-                self.fmu.setReal([var.valueReference], [float(value)])
-            elif var.type == "Integer":
-                self.fmu.setInteger([var.valueReference], [int(value)])
-            elif var.type == "Boolean":
-                self.fmu.setBoolean([var.valueReference], [bool(value)])
-            else:
-                raise TypeError(var.type)
-        self.fmu.exitInitializationMode()
-        self._real = [self.vars[n].valueReference for n in REAL_OUT]
-        self._int = [self.vars[n].valueReference for n in INT_OUT]
+        super().__init__(path, start_values, name)
+        self._real = self.vr(*REAL_OUT)
+        self._int = self.vr(*INT_OUT)
 
     def read(self):
         vals = dict(zip(REAL_OUT, self.fmu.getReal(self._real)))
         vals.update(zip(INT_OUT, self.fmu.getInteger(self._int)))
         return vals
-
-    def free(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
 
 
 def run_fmu(start_values: dict, stop_time: float, h: float, path: Path | None = None) -> Run:

@@ -4,20 +4,24 @@ the derivative tests drive."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 
 class Slave:
-    """One FMU2Slave instance, initialized with the given start values; variables by name."""
+    """One FMU2Slave instance, initialized with the given start values; variables by name.
+    `path` is the .fmu (unzipped once per process) or a directory it was unzipped to."""
 
     _unzipped: dict = {}
 
     def __init__(self, path, start_values=None, name=None, start_time=0.0, stop_time=None):
         key = str(path)
         if key not in Slave._unzipped:
-            Slave._unzipped[key] = (read_model_description(key), extract(key))
+            unzip = key if Path(key).is_dir() else extract(key)
+            Slave._unzipped[key] = (read_model_description(key), unzip)
         self.md, unzip = Slave._unzipped[key]
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.fmu = FMU2Slave(

@@ -281,7 +281,7 @@ def test_two_instances_interleaved(unzip_dir, model_description):
     current = 0.75 + 0.5 * np.sin(2 * np.pi * 1.3 * t)
     configs = {"A": {"k5": 0.65}, "B": {"k5": 0.0, "hysteresis": False}}
 
-    dampers = {name: Damper(unzip_dir, f"inst{name}", cfg, model_description) for name, cfg in configs.items()}
+    dampers = {name: Damper(unzip_dir, f"inst{name}", cfg) for name, cfg in configs.items()}
     assert dampers["A"].fmu.component != dampers["B"].fmu.component  # two fmi2Component pointers
     together = {name: {k: [] for k in ALL_OUTPUTS} for name in dampers}
     for k in range(len(t)):
@@ -297,7 +297,7 @@ def test_two_instances_interleaved(unzip_dir, model_description):
         d.free()
 
     for name, cfg in configs.items():
-        d = Damper(unzip_dir, f"solo{name}", cfg, model_description)
+        d = Damper(unzip_dir, f"solo{name}", cfg)
         solo = run(d, t, v, current)
         d.free()
         for key in ALL_OUTPUTS:
@@ -325,7 +325,7 @@ def test_state_restore_same_and_other_process(unzip_dir, fmu_path, model_descrip
     cfg = {"k5": 0.3, "f_c": 0.5, "branch_deadband": 2e-4}
     n1 = 260  # t1 = 0.13 s = 0.65 T: on the accelerating half, in rebound
 
-    d = Damper(unzip_dir, "saved", cfg, model_description)
+    d = Damper(unzip_dir, "saved", cfg)
     advance(d, t, v, current, n1)
     state = d.fmu.getFMUstate()
     blob = d.fmu.serializeFMUstate(state)
@@ -361,7 +361,7 @@ def test_state_restore_same_and_other_process(unzip_dir, fmu_path, model_descrip
 
     # The check has teeth: a fresh instance (defaults, no restored state) driven
     # over t1..t2 behaves differently.
-    fresh = Damper(unzip_dir, "fresh", None, model_description, start_time=t[n1])
+    fresh = Damper(unzip_dir, "fresh", None, start_time=t[n1])
     unrestored = run(fresh, t[n1:], v[n1:], current[n1:])
     fresh.free()
     assert not np.array_equal(unrestored["f"], uninterrupted["f"])
@@ -372,7 +372,7 @@ def test_state_restore_same_and_other_process(unzip_dir, fmu_path, model_descrip
 
 
 def run_with_derivatives(unzip_dir, model_description, stroke, v, dvdt, current, cfg=None):
-    d = Damper(unzip_dir, "derivatives", cfg, model_description)
+    d = Damper(unzip_dir, "derivatives", cfg)
     rec = run(d, stroke.t, v, current, dvdt=dvdt)
     d.free()
     return rec

@@ -167,7 +167,7 @@ def test_mrdamper_sine_identical_to_fmpy(rust_fmi_run, fmu_path, unzip_dir, mode
     args += ["--step", repr(H), "--stop", repr(float(n * H)), "--input-csv", str(table), "--record", ",".join(MR_RECORDED)]
     ours = read_result(run_cli(rust_fmi_run, fmu_path, *args).stdout)
 
-    damper = cosim.Damper(unzip_dir, parameters=parameters, model_description=model_description)
+    damper = cosim.Damper(unzip_dir, parameters=parameters)
     rec = cosim.empty_record(n + 1)
     for k in range(n + 1):
         damper.set_inputs(v[k], i[k])
@@ -211,7 +211,7 @@ def test_quarter_car_builtin_road_identical_to_fmpy(rust_fmi_run, qc_path, case)
     # fmpy: qc_support's instance (parameters set in Initialization Mode), every
     # variable of causality output read after initialization and after each step.
     qc = qc_support.QuarterCar(qc_path, start_values, name="fmpy")
-    outputs = [v for v in qc_support.QuarterCar._cache[str(qc_path)][0].modelVariables if v.causality == "output"]
+    outputs = [v for v in qc.md.modelVariables if v.causality == "output"]
     assert list(ours)[1:] == [v.name for v in outputs], "the CLI's default columns are all outputs, in order"
     getters = {"Real": qc.fmu.getReal, "Integer": qc.fmu.getInteger, "Boolean": qc.fmu.getBoolean}
     rows = []

@@ -134,7 +134,8 @@ pub enum Solver<const N: usize> {
     Pairs {
         /// The rates' system, in the leading `N/2` rows and columns.
         lu: Lu<N>,
-        diagonal: f64,
+        /// `1/d`.
+        inverse: f64,
         /// `W[2p+1][2k] / d`.
         fold: [[f64; N]; N],
     },
@@ -178,15 +179,24 @@ impl<const N: usize> Solver<N> {
             rows[p][p] += diagonal;
         }
         let lu = Lu::leading(rows, half)?;
-        Some(Solver::Pairs { lu, diagonal, fold })
+        Some(Solver::Pairs { lu, inverse, fold })
     }
 
+    #[cfg(test)]
+    pub fn solve_array(&self, b: &[f64; N]) -> [f64; N] {
+        let mut x = [0.0; N];
+        self.solve_into(b, &mut x);
+        x
+    }
+
+    /// [`Solver::solve_array`] into `x`: a stage's increment is written where
+    /// it is kept, not returned and copied there.
     #[inline]
     #[allow(clippy::needless_range_loop)]
-    pub fn solve_array(&self, b: &[f64; N]) -> [f64; N] {
+    pub fn solve_into(&self, b: &[f64; N], x: &mut [f64; N]) {
         match self {
-            Solver::Dense(lu) => lu.solve_array(b),
-            Solver::Pairs { lu, diagonal, fold } => {
+            Solver::Dense(lu) => *x = lu.solve_array(b),
+            Solver::Pairs { lu, inverse, fold } => {
                 let half = N / 2;
                 let mut reduced = [0.0; N];
                 for p in 0..half {
@@ -197,13 +207,10 @@ impl<const N: usize> Solver<N> {
                     reduced[p] = sum;
                 }
                 let rates = lu.solve_leading(&reduced, half);
-                let inverse = 1.0 / diagonal;
-                let mut x = [0.0; N];
                 for k in 0..half {
                     x[2 * k + 1] = rates[k];
                     x[2 * k] = (b[2 * k] + rates[k]) * inverse;
                 }
-                x
             }
         }
     }

@@ -242,7 +242,7 @@ pub fn step_with<S: System<N>, const N: usize>(
                 rhs[x] += d * dfdt[x];
             }
         }
-        k[i] = lu.solve_array(&rhs);
+        lu.solve_into(&rhs, &mut k[i]);
     }
     // Stiffly accurate: the solution is the last stage's point plus its increment.
     let mut y_new = [0.0; N];

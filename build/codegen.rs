@@ -1,6 +1,8 @@
 //! Writes the Rust side of a declaration: the static variable table the FMI
 //! runtime checks every access against, a store with one field per variable,
-//! value-reference constants, the GUID and the XML.
+//! the struct of the calculated variables that the model's `calculate`
+//! returns (with its non-finite check), value-reference constants, the GUID
+//! and the XML.
 
 use crate::declaration::{Causality, Declaration, Initial, Start, Variability, VariableType};
 use std::fmt::Write;
@@ -55,6 +57,77 @@ fn depends_on(decl: &Declaration, v: &crate::declaration::Variable) -> String {
         })
         .collect();
     references.join(", ")
+}
+
+/// `(a + b) + (c + d)`: a balanced sum, short dependency chains.
+fn balanced_sum(terms: &[String]) -> String {
+    match terms {
+        [] => "0.0".into(),
+        [one] => one.clone(),
+        _ => {
+            let (left, right) = terms.split_at(terms.len() / 2);
+            format!("({} + {})", balanced_sum(left), balanced_sum(right))
+        }
+    }
+}
+
+/// The struct of the calculated variables that `Model::calculate` returns,
+/// and its check for non-finite Reals.
+fn calculated_struct(s: &mut String, decl: &Declaration) {
+    let calculated: Vec<(usize, &crate::declaration::Variable)> = decl
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_calculated())
+        .collect();
+    writeln!(
+        s,
+        "/// The calculated variables (outputs, locals and calculated parameters that"
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "/// are not constant): what `Model::calculate` returns, each field named like"
+    )
+    .unwrap();
+    writeln!(s, "/// its variable.").unwrap();
+    writeln!(s, "#[allow(non_snake_case)]").unwrap();
+    writeln!(s, "#[derive(Clone, Copy, Debug, PartialEq)]").unwrap();
+    writeln!(s, "pub struct Calculated {{").unwrap();
+    for (_, v) in &calculated {
+        writeln!(s, "    /// {}", v.description.replace('\n', " ")).unwrap();
+        writeln!(s, "    pub {}: {},", v.name, rust_type(v.kind)).unwrap();
+    }
+    writeln!(s, "}}").unwrap();
+    writeln!(s).unwrap();
+    let reals: Vec<&(usize, &crate::declaration::Variable)> = calculated
+        .iter()
+        .filter(|(_, v)| v.kind == VariableType::Real)
+        .collect();
+    writeln!(s, "impl CalculatedValues for Calculated {{").unwrap();
+    writeln!(s, "    #[inline]").unwrap();
+    writeln!(s, "    fn first_non_finite(&self) -> Option<usize> {{").unwrap();
+    // 0 x is ±0 for a finite x and NaN for an infinite or NaN one, so the
+    // sum is 0 exactly when every Real is finite: no branch per variable.
+    let terms: Vec<String> = reals
+        .iter()
+        .map(|(_, v)| format!("0.0 * self.{}", v.name))
+        .collect();
+    writeln!(s, "        if {} == 0.0 {{", balanced_sum(&terms)).unwrap();
+    writeln!(s, "            return None;").unwrap();
+    writeln!(s, "        }}").unwrap();
+    for (i, v) in &reals {
+        writeln!(
+            s,
+            "        if !self.{}.is_finite() {{ return Some({i}); }}",
+            v.name
+        )
+        .unwrap();
+    }
+    writeln!(s, "        None").unwrap();
+    writeln!(s, "    }}").unwrap();
+    writeln!(s, "}}").unwrap();
+    writeln!(s).unwrap();
 }
 
 pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &str) -> String {
@@ -189,8 +262,11 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(s, "}}").unwrap();
     writeln!(s).unwrap();
 
+    calculated_struct(&mut s, decl);
+
     writeln!(s, "impl VariableStore for Variables {{").unwrap();
     writeln!(s, "    const TABLE: &'static [VariableInfo] = &VARIABLES;").unwrap();
+    writeln!(s, "    type Calculated = Calculated;").unwrap();
     writeln!(
         s,
         "    fn index(kind: VariableType, value_reference: u32) -> Option<usize> {{"
@@ -248,20 +324,22 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         writeln!(s, "        }}").unwrap();
         writeln!(s, "    }}").unwrap();
     }
-    writeln!(s, "    fn first_non_finite(&self) -> Option<usize> {{").unwrap();
-    for (i, v) in vars
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.kind == VariableType::Real)
-    {
-        writeln!(
-            s,
-            "        if !self.{}.is_finite() {{ return Some({i}); }}",
-            v.name
-        )
-        .unwrap();
+    writeln!(s, "    fn calculated(&self) -> Calculated {{").unwrap();
+    writeln!(s, "        Calculated {{").unwrap();
+    for v in vars.iter().filter(|v| v.is_calculated()) {
+        writeln!(s, "            {0}: self.{0},", v.name).unwrap();
     }
-    writeln!(s, "        None").unwrap();
+    writeln!(s, "        }}").unwrap();
+    writeln!(s, "    }}").unwrap();
+    writeln!(s, "    #[inline]").unwrap();
+    writeln!(
+        s,
+        "    fn set_calculated(&mut self, values: &Calculated) {{"
+    )
+    .unwrap();
+    for v in vars.iter().filter(|v| v.is_calculated()) {
+        writeln!(s, "        self.{0} = values.{0};", v.name).unwrap();
+    }
     writeln!(s, "    }}").unwrap();
     writeln!(s, "}}").unwrap();
     s

@@ -138,6 +138,14 @@ impl Variable {
         }
     }
 
+    /// Computed by the model's `calculate` (part of the generated `Calculated`).
+    pub fn is_calculated(&self) -> bool {
+        matches!(
+            self.causality,
+            Causality::Output | Causality::Local | Causality::CalculatedParameter
+        ) && self.variability != Variability::Constant
+    }
+
     pub fn needs_start(&self) -> bool {
         self.causality == Causality::Input
             || matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx))
@@ -225,6 +233,11 @@ pub fn check(decl: &Declaration, units: &UnitTable) -> Result<(), String> {
             }
         }
         if let Some(start) = v.real_start() {
+            // The runtime refuses non-finite Reals wherever they are set, so
+            // it checks only the calculated ones after each calculation.
+            if !start.is_finite() {
+                return what("the start value must be finite");
+            }
             if v.min.is_some_and(|lo| start < lo) || v.max.is_some_and(|hi| start > hi) {
                 return what("the start value is outside [min, max]");
             }

@@ -6,7 +6,7 @@ mod common;
 
 use mr_suspension::fmi::log_categories::LOG_CATEGORIES;
 use mr_suspension::fmi::variables::{
-    Causality, Initial, Variability, VariableInfo, VariableStore, VariableType,
+    CalculatedValues, Causality, Initial, Variability, VariableInfo, VariableStore, VariableType,
 };
 use mr_suspension::models::MODELS;
 use mr_suspension::models::mr_damper::{GUID, MODEL_DESCRIPTION_XML, VARIABLES, Variables};
@@ -303,6 +303,75 @@ fn model_variables_match_the_runtime_table_and_start_values() {
             info.name
         );
     }
+}
+
+/// The runtime checks only the calculated Reals for NaN and infinity after a
+/// calculation (every other Real is refused non-finite where it is set): the
+/// generated check must find each of them, the first in table order when
+/// several are bad, and `set_calculated` must write exactly them.
+fn check_calculated_variables<V: VariableStore>() {
+    let calculated = |info: &VariableInfo| {
+        matches!(
+            info.causality,
+            Causality::Output | Causality::Local | Causality::CalculatedParameter
+        ) && info.variability != Variability::Constant
+    };
+    let reals: Vec<usize> = (0..V::TABLE.len())
+        .filter(|&i| V::TABLE[i].kind == VariableType::Real && calculated(&V::TABLE[i]))
+        .collect();
+    assert!(!reals.is_empty());
+    assert_eq!(V::default().calculated().first_non_finite(), None);
+    for (k, &index) in reals.iter().enumerate() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut vars = V::default();
+            vars.set_real(index, bad);
+            let name = V::TABLE[index].name;
+            assert_eq!(
+                vars.calculated().first_non_finite(),
+                Some(index),
+                "{name} = {bad}"
+            );
+            for &later in &reals[k + 1..] {
+                vars.set_real(later, f64::NAN);
+            }
+            assert_eq!(
+                vars.calculated().first_non_finite(),
+                Some(index),
+                "{name} first"
+            );
+        }
+    }
+    // Distinct values everywhere, then the calculated ones alone copied over
+    // the start values.
+    let mut source = V::default();
+    for (index, info) in V::TABLE.iter().enumerate() {
+        match info.kind {
+            VariableType::Real => source.set_real(index, 1000.0 + index as f64),
+            VariableType::Integer => source.set_integer(index, 1000 + index as i32),
+            VariableType::Boolean => source.set_boolean(index, !V::default().boolean(index)),
+        }
+    }
+    let mut target = V::default();
+    target.set_calculated(&source.calculated());
+    let defaults = V::default();
+    for (index, info) in V::TABLE.iter().enumerate() {
+        let from = if calculated(info) { &source } else { &defaults };
+        match info.kind {
+            VariableType::Real => assert_eq!(target.real(index), from.real(index), "{}", info.name),
+            VariableType::Integer => {
+                assert_eq!(target.integer(index), from.integer(index), "{}", info.name)
+            }
+            VariableType::Boolean => {
+                assert_eq!(target.boolean(index), from.boolean(index), "{}", info.name)
+            }
+        }
+    }
+}
+
+#[test]
+fn the_generated_check_finds_every_non_finite_calculated_real() {
+    check_calculated_variables::<Variables>();
+    check_calculated_variables::<mr_suspension::models::quarter_car::Variables>();
 }
 
 /// depends_on of each output, from modelDescription/MRDamper.toml.

@@ -7,7 +7,7 @@ use super::log_categories::{LOG_CATEGORIES, LogCategory};
 use super::model::{Events, Model};
 use super::state::{StateError, StateReader, StateWriter};
 use super::variables::{
-    Causality, Initial, Variability, VariableInfo, VariableStore, VariableType,
+    CalculatedValues, Causality, Initial, Variability, VariableInfo, VariableStore, VariableType,
 };
 use std::collections::HashMap;
 use std::fmt;
@@ -456,16 +456,15 @@ impl<M: Model + Clone> Instance<M> {
         if !self.dirty {
             return Ok(());
         }
-        let mut vars = self.vars.clone();
-        self.model.calculate(&mut vars, self.time)?;
-        if let Some(index) = vars.first_non_finite() {
+        let values = self.model.calculate(&self.vars, self.time)?;
+        if let Some(index) = values.first_non_finite() {
             return Err(format!(
                 "the model computed a non-finite {} at t = {}; the instance keeps its last good values",
                 Self::describe(&M::Variables::TABLE[index]),
                 self.time
             ));
         }
-        self.vars = vars;
+        self.vars.set_calculated(&values);
         self.dirty = false;
         Ok(())
     }

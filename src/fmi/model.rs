@@ -51,10 +51,15 @@ pub trait Model: Send + 'static {
     /// an `Err` explains which value is unusable.
     fn exit_initialization(&mut self, vars: &Self::Variables, time: f64) -> Result<(), String>;
 
-    /// Computes every calculated variable from the inputs and parameters in
-    /// `vars` and the hidden state at `time`. It is called again whenever an
-    /// input changes, so it must not change the committed state.
-    fn calculate(&self, vars: &mut Self::Variables, time: f64) -> Result<(), String>;
+    /// Computes every calculated variable (the generated `Calculated`) from
+    /// the inputs and parameters in `vars` and the hidden state at `time`; the
+    /// runtime stores them if every Real is finite. It is called again
+    /// whenever an input changes, so it must not change the committed state.
+    fn calculate(
+        &self,
+        vars: &Self::Variables,
+        time: f64,
+    ) -> Result<<Self::Variables as VariableStore>::Calculated, String>;
 
     /// Advances the hidden state from `time` to `time + h`, the inputs in
     /// `vars` being those at `time`.

@@ -65,6 +65,9 @@ pub struct Capabilities {
 /// never passes (it looks indices up with `index`).
 pub trait VariableStore: Clone + Default + Send + 'static {
     const TABLE: &'static [VariableInfo];
+    /// The generated struct of the calculated variables, which
+    /// `Model::calculate` returns.
+    type Calculated: CalculatedValues;
     fn index(kind: VariableType, value_reference: u32) -> Option<usize>;
     fn real(&self, index: usize) -> f64;
     fn set_real(&mut self, index: usize, value: f64);
@@ -72,6 +75,17 @@ pub trait VariableStore: Clone + Default + Send + 'static {
     fn set_integer(&mut self, index: usize, value: i32);
     fn boolean(&self, index: usize) -> bool;
     fn set_boolean(&mut self, index: usize, value: bool);
-    /// Index of the first Real that is NaN or infinite.
+    /// The calculated variables as stored.
+    fn calculated(&self) -> Self::Calculated;
+    /// Stores what `Model::calculate` returned.
+    fn set_calculated(&mut self, values: &Self::Calculated);
+}
+
+/// The generated struct of a model's calculated variables (outputs, locals,
+/// calculated parameters; not constants).
+pub trait CalculatedValues: Copy {
+    /// Table index of the first Real that is NaN or infinite. The other Reals
+    /// need no check: fmi2SetReal and a restored state refuse non-finite
+    /// values, and the build refuses non-finite start values.
     fn first_non_finite(&self) -> Option<usize>;
 }

@@ -27,7 +27,9 @@ use crate::physics::peak_velocity::{
 mod declaration {
     include!(concat!(env!("OUT_DIR"), "/mr_damper_declaration.rs"));
 }
-pub use declaration::{DOCUMENTATION_HTML, GUID, MODEL_DESCRIPTION_XML, VARIABLES, Variables, vr};
+pub use declaration::{
+    Calculated, DOCUMENTATION_HTML, GUID, MODEL_DESCRIPTION_XML, VARIABLES, Variables, vr,
+};
 
 /// What the damper knows at one communication point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -284,7 +286,7 @@ impl Model for MrDamper {
         Ok(())
     }
 
-    fn calculate(&self, vars: &mut Variables, _time: f64) -> Result<(), String> {
+    fn calculate(&self, vars: &Variables, _time: f64) -> Result<Calculated, String> {
         let p = self.point(vars);
         let peak_velocity = if vars.filter {
             p.filter.value
@@ -298,19 +300,20 @@ impl Model for MrDamper {
             peak_velocity,
             p.branch,
         );
-        vars.f = force.force;
-        vars.v_m = peak_velocity;
-        vars.x = p.displacement;
-        vars.a = p.acceleration;
-        vars.v_m_raw = p.raw_peak_velocity;
-        vars.f_t = force.transition_force;
-        vars.v_h = force.hysteresis_velocity;
-        vars.branch = if p.branch == Branch::Accelerating {
-            1
-        } else {
-            -1
-        };
-        Ok(())
+        Ok(Calculated {
+            f: force.force,
+            v_m: peak_velocity,
+            x: p.displacement,
+            a: p.acceleration,
+            v_m_raw: p.raw_peak_velocity,
+            f_t: force.transition_force,
+            v_h: force.hysteresis_velocity,
+            branch: if p.branch == Branch::Accelerating {
+                1
+            } else {
+                -1
+            },
+        })
     }
 
     fn do_step(

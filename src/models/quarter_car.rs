@@ -18,7 +18,9 @@ use crate::solver::{Integrator, Observer, Tolerances, advance};
 mod declaration {
     include!(concat!(env!("OUT_DIR"), "/quarter_car_declaration.rs"));
 }
-pub use declaration::{DOCUMENTATION_HTML, GUID, MODEL_DESCRIPTION_XML, VARIABLES, Variables, vr};
+pub use declaration::{
+    Calculated, DOCUMENTATION_HTML, GUID, MODEL_DESCRIPTION_XML, VARIABLES, Variables, vr,
+};
 
 /// Magnitudes below which the solver measures errors absolutely:
 /// displacements, velocities, peak velocity and its rate.
@@ -321,7 +323,7 @@ impl Model for QuarterCarModel {
         Ok(())
     }
 
-    fn calculate(&self, vars: &mut Variables, time: f64) -> Result<(), String> {
+    fn calculate(&self, vars: &Variables, time: f64) -> Result<Calculated, String> {
         let (y, mode) = self.current(vars);
         let q = self.car(vars, time);
         let road = q.road.at(time);
@@ -338,38 +340,39 @@ impl Model for QuarterCarModel {
             }
             _ => q.evaluate(&mode, time, &y),
         };
-        vars.x_s = y[index::X_S];
-        vars.x_u = y[index::X_U];
-        vars.v_s = y[index::V_S];
-        vars.v_u = y[index::V_U];
-        vars.a_s = e.sprung_acceleration;
-        vars.a_u = e.unsprung_acceleration;
-        vars.f = e.damper_force;
-        vars.i = e.current;
-        vars.v_m = y[index::PEAK_VELOCITY];
-        vars.x_rel = y[index::X_U] - y[index::X_S];
-        vars.v_rel = y[index::V_U] - y[index::V_S];
-        vars.f_tire = e.tire_force;
-        vars.x_road = e.road.0;
         let (lo, hi) = self
             .step_extremes
             .unwrap_or((e.sprung_acceleration, e.sprung_acceleration));
-        vars.a_s_min = lo;
-        vars.a_s_max = hi;
-        vars.v_m_raw = e.raw_peak_velocity;
-        vars.work_road = self.energy.road;
-        vars.dissipated_damper = self.energy.damper;
-        vars.dissipated_tire = self.energy.tire;
-        vars.energy = mechanical_energy(&q, e.road.0, &y);
-        vars.control_state = e.control_state as i32;
-        vars.branch = if mode.branch() == Branch::Accelerating {
-            1
-        } else {
-            -1
-        };
-        vars.internal_steps = self.integrator.statistics.steps.min(i32::MAX as u64) as i32;
-        vars.events = self.integrator.statistics.events.min(i32::MAX as u64) as i32;
-        Ok(())
+        Ok(Calculated {
+            x_s: y[index::X_S],
+            x_u: y[index::X_U],
+            v_s: y[index::V_S],
+            v_u: y[index::V_U],
+            a_s: e.sprung_acceleration,
+            a_u: e.unsprung_acceleration,
+            f: e.damper_force,
+            i: e.current,
+            v_m: y[index::PEAK_VELOCITY],
+            x_rel: y[index::X_U] - y[index::X_S],
+            v_rel: y[index::V_U] - y[index::V_S],
+            f_tire: e.tire_force,
+            x_road: e.road.0,
+            a_s_max: hi,
+            a_s_min: lo,
+            v_m_raw: e.raw_peak_velocity,
+            work_road: self.energy.road,
+            dissipated_damper: self.energy.damper,
+            dissipated_tire: self.energy.tire,
+            energy: mechanical_energy(&q, e.road.0, &y),
+            control_state: e.control_state as i32,
+            branch: if mode.branch() == Branch::Accelerating {
+                1
+            } else {
+                -1
+            },
+            internal_steps: self.integrator.statistics.steps.min(i32::MAX as u64) as i32,
+            events: self.integrator.statistics.events.min(i32::MAX as u64) as i32,
+        })
     }
 
     fn do_step(

@@ -1242,8 +1242,8 @@ impl<M: Model + Clone> Api for Instance<M> {
                     s.time = time_before;
                     return Err(why);
                 }
-                for message in events.into_messages() {
-                    s.log(Status::Ok, LogCategory::Events, &message);
+                for message in &events.into_messages() {
+                    s.log(Status::Ok, LogCategory::Events, message);
                 }
                 Ok(Status::Ok)
             },

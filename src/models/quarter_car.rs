@@ -123,7 +123,8 @@ pub struct QuarterCarModel {
     /// without a supplied derivative, `v_r` is extrapolated with its change
     /// since then, so a road given as a table is followed to second order.
     last_road_velocity: Option<(f64, f64)>,
-    /// The car of the (fixed) parameters, from initialization on.
+    /// The car of the (fixed) parameters, from initialization on, with the
+    /// road of the last step (each use sets the road it needs).
     car: Option<QuarterCar>,
     /// The last do_step's end point, for evaluating the outputs there.
     end: Option<EndPoint>,
@@ -175,7 +176,13 @@ impl QuarterCarModel {
     /// are fixed after initialization, so the car is built once then.
     fn car(&self, vars: &Variables, time: f64) -> QuarterCar {
         let mut car = self.car.unwrap_or_else(|| build_car(vars));
-        car.road = Road {
+        car.road = self.road(vars, time);
+        car
+    }
+
+    /// The road inputs as known at `time`.
+    fn road(&self, vars: &Variables, time: f64) -> Road {
+        Road {
             amplitude: vars.road_amplitude,
             frequency: vars.road_frequency,
             input_time: time,
@@ -188,8 +195,7 @@ impl QuarterCarModel {
                     _ => 0.0,
                 }
             }),
-        };
-        car
+        }
     }
 
     fn initial(vars: &Variables) -> (State, Mode) {
@@ -329,7 +335,7 @@ impl Model for QuarterCarModel {
         let road = q.road.at(time);
         // The right-hand side depends on the road only through (x_i, v_i): where
         // the point and those are the solver's last, its derivative is reused.
-        let e = match self.end {
+        let e = match &self.end {
             Some(end)
                 if end.t == time
                     && end.y == y
@@ -382,12 +388,13 @@ impl Model for QuarterCarModel {
         h: f64,
         events: &mut Events,
     ) -> Result<(), String> {
-        if self.car.is_none() {
-            // After a restored state: the parameters are final again.
-            self.car = Some(build_car(vars));
-        }
         let (mut y, mut mode) = self.current(vars);
-        let q = self.car(vars, time);
+        let road = self.road(vars, time);
+        // Built again after a restored state (the parameters are final again);
+        // the road is set in place rather than on a copy of the car.
+        let q = self.car.get_or_insert_with(|| build_car(vars));
+        q.road = road;
+        let q = &*q;
         let tolerances = Tolerances {
             relative: vars.tolerance,
             nominal: State::from(NOMINAL),
@@ -395,7 +402,7 @@ impl Model for QuarterCarModel {
         };
         let mut t = time;
         let mut recorder = Recorder {
-            car: &q,
+            car: q,
             energy: self.energy,
             extremes: (f64::INFINITY, f64::NEG_INFINITY),
             mode,
@@ -403,7 +410,7 @@ impl Model for QuarterCarModel {
             last: None,
         };
         advance(
-            &q,
+            q,
             &mut mode,
             &mut t,
             &mut y,

@@ -398,9 +398,9 @@ fn refine<S: System<N>, const N: usize>(
 ) -> (f64, rodas4::Step<N>) {
     let mut best = full_step;
     let mut out = [0.0; MAX_EVENTS];
-    let hi = illinois(
+    let hi = secant(
         (g_start, g_end),
-        Some(guess),
+        guess,
         60,
         1e-12 * t.abs().max(1.0) / h,
         |theta| {
@@ -458,6 +458,66 @@ fn locate<S: System<N>, const N: usize>(
     )
 }
 
+/// A root of `g` on `[0, 1]`, positive at 0 (`g_ends.0`) and not positive at
+/// 1 (`g_ends.1`), from `guess`: secant steps through the two latest points,
+/// which converge faster than regula falsi's (one of its points stays at a
+/// far end for a while), kept inside the bracket of the points seen so far
+/// (an [`illinois`] step where a secant step would leave it). Each point
+/// costs `refine` a real step, so it also stops as soon as a point on the
+/// fired side is within `width` of the root by the secant's estimate, without
+/// spending another point to close the bracket. Returns that point (the
+/// bracket's end on the non-positive side), after at most `iterations` points
+/// or when `g` returns `None`.
+fn secant(
+    (g_start, g_end): (f64, f64),
+    guess: f64,
+    iterations: usize,
+    width: f64,
+    mut g: impl FnMut(f64) -> Option<f64>,
+) -> f64 {
+    let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g_start, 1.0, g_end);
+    let mut last: Option<(f64, f64)> = None;
+    let mut theta = guess;
+    for _ in 0..iterations {
+        if hi - lo <= width {
+            break;
+        }
+        if !(theta > lo && theta < hi) {
+            // Regula falsi on the bracket, or its middle where that fails too.
+            theta = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+            if !(theta > lo && theta < hi) {
+                theta = 0.5 * (lo + hi);
+            }
+        }
+        let Some(value) = g(theta) else {
+            break;
+        };
+        if value <= 0.0 {
+            hi = theta;
+            g_hi = value;
+        } else {
+            lo = theta;
+            g_lo = value;
+        }
+        // The secant through this point and the last (the opposite end of the
+        // bracket at first: interpolation, not extrapolation).
+        let (other, g_other) = last.unwrap_or(if value <= 0.0 { (lo, g_lo) } else { (hi, g_hi) });
+        last = Some((theta, value));
+        let next = theta - value * (theta - other) / (value - g_other);
+        if (next - theta).abs() <= width {
+            if value <= 0.0 {
+                break;
+            }
+            // Converged from the positive side: one point just past the
+            // root, on the fired side and within the width of it.
+            theta = next + 0.5 * width;
+        } else {
+            theta = next;
+        }
+    }
+    hi
+}
+
 /// The Illinois variant of regula falsi on `[0, 1]` for `g`, positive at 0
 /// (`g_ends.0`) and not positive at 1 (`g_ends.1`): superlinear, and it never
 /// leaves the bracket. Starts from `guess` if given, stops after `iterations`,
@@ -502,4 +562,80 @@ fn illinois(
         }
     }
     hi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{illinois, secant};
+
+    /// Counts the points a root finder asks for on `g`, and checks the answer:
+    /// on the fired side (`g <= 0`) and within `width` of the root.
+    fn solve(
+        finder: impl Fn(&mut dyn FnMut(f64) -> Option<f64>) -> f64,
+        g: impl Fn(f64) -> f64,
+        root: f64,
+        width: f64,
+    ) -> usize {
+        let mut points = 0;
+        let theta = finder(&mut |theta| {
+            points += 1;
+            Some(g(theta))
+        });
+        assert!(g(theta) <= 0.0, "theta {theta} is not on the fired side");
+        assert!(
+            theta >= root && theta - root <= width,
+            "theta {theta} vs root {root}"
+        );
+        points
+    }
+
+    #[test]
+    fn secant_finds_the_fired_side_in_fewer_points_than_illinois() {
+        let width = 1e-12;
+        // Smooth, curved and nearly flat at the ends: the shapes of an
+        // acceleration crossing zero inside a step; the guesses are a few per
+        // cent off, as the dense output's are.
+        let cases: [(&dyn Fn(f64) -> f64, f64); 3] = [
+            (&|x: f64| 0.6 - x * x, 0.8),
+            (&|x: f64| (2.0 * x).cos() - 0.5 * x, 0.62),
+            (&|x: f64| (0.3 - x).powi(3) + 1e-3 * (0.3 - x), 0.33),
+        ];
+        for (g, guess) in cases {
+            // The root's fired side by bisection, to the last bit.
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if g(mid) > 0.0 { lo = mid } else { hi = mid }
+            }
+            let root = hi;
+            let ends = (g(0.0), g(1.0));
+            let by_secant = solve(|f| secant(ends, guess, 60, width, f), g, root, width);
+            let by_illinois = solve(
+                |f| illinois(ends, Some(guess), 60, width, f),
+                g,
+                root,
+                width,
+            );
+            assert!(
+                by_secant <= by_illinois,
+                "root {root}: secant {by_secant} points, illinois {by_illinois}"
+            );
+        }
+    }
+
+    #[test]
+    fn secant_survives_a_flat_pair_and_a_guess_outside() {
+        // Equal values make the secant undefined; a guess outside the bracket
+        // must not be evaluated there.
+        let g = |x: f64| if x < 0.5 { 1.0 } else { -1.0 };
+        let mut outside = false;
+        let theta = secant((1.0, -1.0), 1.5, 200, 1e-12, |x| {
+            outside |= !(0.0..=1.0).contains(&x);
+            Some(g(x))
+        });
+        assert!(!outside);
+        assert!(g(theta) <= 0.0 && (theta - 0.5).abs() < 1e-9, "{theta}");
+        // A failing point stops the search with the bracket's fired end.
+        assert_eq!(secant((1.0, -1.0), 0.5, 60, 1e-12, |_| None), 1.0);
+    }
 }

@@ -23,6 +23,7 @@
 //! `v` is held at zero while the force that keeps it there lies between the
 //! two sides' forces, and the lock ends where it leaves that interval.
 
+use crate::physics::elementary::sin_cos_turns;
 use crate::physics::mr_damper::{
     Branch, CurrentFactors, DamperParameters, current_factors, current_offsets,
     damper_force_from_factors, damper_force_value,
@@ -84,9 +85,10 @@ impl Road {
     #[inline]
     pub fn with_rates(&self, t: f64) -> (f64, f64, f64, f64) {
         let w = 2.0 * std::f64::consts::PI * self.frequency;
-        // A co-simulated road has no built-in sine: skip the trigonometry.
+        // A co-simulated road has no built-in sine: skip the trigonometry. The phase is
+        // reduced in turns, `f t`, exactly (see `sin_cos_turns`), not as `w t` in radians.
         let (sin, cos) = if self.amplitude != 0.0 {
-            (w * t).sin_cos()
+            sin_cos_turns(self.frequency * t)
         } else {
             (0.0, 0.0)
         };

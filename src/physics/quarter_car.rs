@@ -82,7 +82,9 @@ impl Road {
 
     /// `(x_i, dx_i/dt, v_i, dv_i/dt)`: the displacement's own rate differs
     /// from the velocity input when an importer gives inconsistent inputs.
-    #[inline]
+    /// Always inlined: the callers use some of the four results, and the sine
+    /// and cosine then start as soon as `t` is known.
+    #[inline(always)]
     pub fn with_rates(&self, t: f64) -> (f64, f64, f64, f64) {
         let w = 2.0 * std::f64::consts::PI * self.frequency;
         // A co-simulated road has no built-in sine: skip the trigonometry. The phase is

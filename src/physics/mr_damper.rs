@@ -21,12 +21,11 @@
 //!   negative currents are outside the model.
 
 /// The exponential of eqs. 1-5, in one place: the right-hand side takes up to
-/// five per evaluation, so this is where a faster one would go. (A hand-inlined
-/// fdlibm-style exp saved 9 % of a step's instructions, but was a transcription
-/// of public code; the pure-Rust `libm` crate saved 1.5 %.)
-#[inline]
+/// five per evaluation. [`super::elementary::exp`] inlines into it, within 0.6 ulp
+/// of the exact value, and is `f64::exp` outside `|x| <= 704`.
+#[inline(always)]
 fn exp(x: f64) -> f64 {
-    x.exp()
+    super::elementary::exp(x)
 }
 
 /// Parameters of eqs. 1-5. Names follow the paper; `a0` is the paper's `alpha`.

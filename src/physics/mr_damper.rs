@@ -21,11 +21,16 @@
 //!   negative currents are outside the model.
 
 /// The exponential of eqs. 1-5, in one place: the right-hand side takes up to
-/// five per evaluation. [`super::elementary::exp`] inlines into it, within 0.6 ulp
-/// of the exact value, and is `f64::exp` outside `|x| <= 704`.
-#[inline(always)]
+/// five per evaluation, so this is where a faster one would go. (A hand-inlined
+/// fdlibm-style exp saved 9 % of a step's instructions, but was a transcription
+/// of public code; the pure-Rust `libm` crate saved 1.5 %. Our own table-driven
+/// exp, inlined, saved 1.4 % of the instructions but was 0-3.6 % slower in wall
+/// time: without FMA on the baseline target its dependency chain is longer than
+/// glibc's, and these exponentials are on the right-hand side's critical path;
+/// see the commit "Damper: own table-driven exp", 99b57b2.)
+#[inline]
 fn exp(x: f64) -> f64 {
-    super::elementary::exp(x)
+    x.exp()
 }
 
 /// Parameters of eqs. 1-5. Names follow the paper; `a0` is the paper's `alpha`.

@@ -458,54 +458,101 @@ fn locate<S: System<N>, const N: usize>(
     )
 }
 
+/// A bracket `[lo, hi]` of a root of `g` on `[0, 1]`: `g(lo) > 0 >= g(hi)`.
+struct Bracket {
+    lo: f64,
+    g_lo: f64,
+    hi: f64,
+    g_hi: f64,
+}
+
+impl Bracket {
+    /// `[0, 1]`, with `g` positive at 0 and not positive at 1.
+    fn new((g_start, g_end): (f64, f64)) -> Self {
+        Self {
+            lo: 0.0,
+            g_lo: g_start,
+            hi: 1.0,
+            g_hi: g_end,
+        }
+    }
+
+    fn width(&self) -> f64 {
+        self.hi - self.lo
+    }
+
+    fn contains(&self, theta: f64) -> bool {
+        theta > self.lo && theta < self.hi
+    }
+
+    /// `theta` if it lies inside, else the regula falsi point, or the middle
+    /// where that fails too.
+    fn inside(&self, theta: f64) -> f64 {
+        if self.contains(theta) {
+            return theta;
+        }
+        let falsi = self.hi - self.g_hi * (self.hi - self.lo) / (self.g_hi - self.g_lo);
+        if self.contains(falsi) {
+            falsi
+        } else {
+            0.5 * (self.lo + self.hi)
+        }
+    }
+
+    /// Narrows to `theta`, where `g` is `value`; whether that is the fired side.
+    fn narrow(&mut self, theta: f64, value: f64) -> bool {
+        let fired = value <= 0.0;
+        if fired {
+            self.hi = theta;
+            self.g_hi = value;
+        } else {
+            self.lo = theta;
+            self.g_lo = value;
+        }
+        fired
+    }
+}
+
 /// A root of `g` on `[0, 1]`, positive at 0 (`g_ends.0`) and not positive at
 /// 1 (`g_ends.1`), from `guess`: secant steps through the two latest points,
 /// which converge faster than regula falsi's (one of its points stays at a
 /// far end for a while), kept inside the bracket of the points seen so far
-/// (an [`illinois`] step where a secant step would leave it). Each point
-/// costs `refine` a real step, so it also stops as soon as a point on the
-/// fired side is within `width` of the root by the secant's estimate, without
+/// (a regula falsi step where a secant step would leave it). Each point costs
+/// `refine` a real step, so it also stops as soon as a point on the fired
+/// side is within `width` of the root by the secant's estimate, without
 /// spending another point to close the bracket. Returns that point (the
 /// bracket's end on the non-positive side), after at most `iterations` points
 /// or when `g` returns `None`.
 fn secant(
-    (g_start, g_end): (f64, f64),
+    g_ends: (f64, f64),
     guess: f64,
     iterations: usize,
     width: f64,
     mut g: impl FnMut(f64) -> Option<f64>,
 ) -> f64 {
-    let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g_start, 1.0, g_end);
+    let mut bracket = Bracket::new(g_ends);
     let mut last: Option<(f64, f64)> = None;
     let mut theta = guess;
     for _ in 0..iterations {
-        if hi - lo <= width {
+        if bracket.width() <= width {
             break;
         }
-        if !(theta > lo && theta < hi) {
-            // Regula falsi on the bracket, or its middle where that fails too.
-            theta = hi - g_hi * (hi - lo) / (g_hi - g_lo);
-            if !(theta > lo && theta < hi) {
-                theta = 0.5 * (lo + hi);
-            }
-        }
+        theta = bracket.inside(theta);
         let Some(value) = g(theta) else {
             break;
         };
-        if value <= 0.0 {
-            hi = theta;
-            g_hi = value;
-        } else {
-            lo = theta;
-            g_lo = value;
-        }
+        let fired = bracket.narrow(theta, value);
         // The secant through this point and the last (the opposite end of the
         // bracket at first: interpolation, not extrapolation).
-        let (other, g_other) = last.unwrap_or(if value <= 0.0 { (lo, g_lo) } else { (hi, g_hi) });
+        let (other, g_other) = last.unwrap_or(if fired {
+            (bracket.lo, bracket.g_lo)
+        } else {
+            (bracket.hi, bracket.g_hi)
+        });
         last = Some((theta, value));
         let next = theta - value * (theta - other) / (value - g_other);
         if (next - theta).abs() <= width {
-            if value <= 0.0 {
+            if fired {
                 break;
             }
             // Converged from the positive side: one point just past the
@@ -515,7 +562,7 @@ fn secant(
             theta = next;
         }
     }
-    hi
+    bracket.hi
 }
 
 /// The Illinois variant of regula falsi on `[0, 1]` for `g`, positive at 0
@@ -524,44 +571,38 @@ fn secant(
 /// when the bracket is narrower than `width`, or when `g` returns `None`.
 /// Returns the bracket's end on the non-positive side.
 fn illinois(
-    (g_start, g_end): (f64, f64),
+    g_ends: (f64, f64),
     mut guess: Option<f64>,
     iterations: usize,
     width: f64,
     mut g: impl FnMut(f64) -> Option<f64>,
 ) -> f64 {
-    let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g_start, 1.0, g_end);
+    let mut bracket = Bracket::new(g_ends);
     let mut side = 0i8;
     for _ in 0..iterations {
-        if hi - lo <= width {
+        if bracket.width() <= width {
             break;
         }
-        let mut theta = guess
-            .take()
-            .unwrap_or_else(|| hi - g_hi * (hi - lo) / (g_hi - g_lo));
-        if !(theta > lo && theta < hi) {
-            theta = 0.5 * (lo + hi);
-        }
+        // A guess outside, or the regula falsi point where there is none.
+        let theta = bracket.inside(guess.take().unwrap_or(f64::NAN));
         let Some(value) = g(theta) else {
             break;
         };
-        if value <= 0.0 {
-            hi = theta;
-            g_hi = value;
+        // Where the same end moves twice, halve the other end's value: the
+        // next point then falls nearer it, and the bracket shrinks from both sides.
+        if bracket.narrow(theta, value) {
             if side == -1 {
-                g_lo *= 0.5;
+                bracket.g_lo *= 0.5;
             }
             side = -1;
         } else {
-            lo = theta;
-            g_lo = value;
             if side == 1 {
-                g_hi *= 0.5;
+                bracket.g_hi *= 0.5;
             }
             side = 1;
         }
     }
-    hi
+    bracket.hi
 }
 
 #[cfg(test)]

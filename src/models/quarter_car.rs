@@ -27,7 +27,7 @@ pub use declaration::{
 const NOMINAL: [f64; STATES] = [0.01, 0.1, 0.01, 0.1, 0.1, 1.0];
 
 /// Running integrals of the power flows: Simpson's rule over each solver
-/// segment (its ends and its dense-output midpoint); segments end at every
+/// segment (its ends and its Hermite midpoint); segments end at every
 /// switch, so the integrands are smooth inside them.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct EnergyLedger {

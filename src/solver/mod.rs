@@ -137,7 +137,8 @@ pub trait Observer<const N: usize, M> {
     /// The start, every accepted step end, and both sides of each event.
     fn point(&mut self, t: f64, y: &SVector<f64, N>, dydt: &SVector<f64, N>, mode: &M);
     /// The midpoint of each accepted segment, state and derivative from the
-    /// dense output, just before the segment's end point (for Simpson quadratures).
+    /// cubic Hermite interpolant of the segment's ends, just before the
+    /// segment's end point (for Simpson quadratures).
     fn midpoint(&mut self, t: f64, y: &SVector<f64, N>, dydt: &SVector<f64, N>, mode: &M) {
         let _ = (t, y, dydt, mode);
     }
@@ -188,16 +189,19 @@ pub fn advance<S: System<N>, const N: usize>(
     let (mut dydt, mut linearization) = system.rhs_and_jacobian(mode, *t, y);
     let mut linearized_at = Some(*t);
     observer.point(*t, y, &dydt, mode);
+    // A segment's midpoint from the cubic Hermite interpolant of its ends'
+    // states and rates (both on the solution, where the dense output is not
+    // in the stiff direction), with that cubic's own derivative: no
+    // right-hand side evaluation.
     let midpoint = |observer: &mut dyn Observer<N, S::Mode>,
                     mode: &S::Mode,
                     t0: f64,
                     h: f64,
-                    step: &rodas4::Step<N>,
-                    theta: f64| {
-        // The dense output's own derivative: no right-hand side evaluation.
-        let (y_mid, rate) = step.dense_with_rate(&step.y_start, 0.5 * theta, theta * h);
-        let t_mid = t0 + 0.5 * theta * h;
-        observer.midpoint(t_mid, &y_mid, &rate, mode);
+                    (y0, f0): (&SVector<f64, N>, &SVector<f64, N>),
+                    (y1, f1): (&SVector<f64, N>, &SVector<f64, N>)| {
+        let y_mid = (y0 + y1) * 0.5 + (f0 - f1) * (0.125 * h);
+        let rate = (y1 - y0) * (1.5 / h) - (f0 + f1) * 0.25;
+        observer.midpoint(t0 + 0.5 * h, &y_mid, &rate, mode);
     };
     let mut g = [0.0; MAX_EVENTS];
     let mut n_events = system.events(mode, *t, y, &dydt, &mut g);
@@ -296,7 +300,7 @@ pub fn advance<S: System<N>, const N: usize>(
         match first {
             None => {
                 if observer.wants_midpoints() {
-                    midpoint(observer, mode, *t, h, &step, 1.0);
+                    midpoint(observer, mode, *t, h, (y, &dydt), (&step.y_new, &dydt_new));
                 }
                 *t = t_new;
                 *y = step.y_new;
@@ -330,7 +334,14 @@ pub fn advance<S: System<N>, const N: usize>(
                 let y_event = step.y_new;
                 let dydt_event = system.rhs(mode, t_event, &y_event);
                 if observer.wants_midpoints() {
-                    midpoint(observer, mode, *t, theta * h, &step, 1.0);
+                    midpoint(
+                        observer,
+                        mode,
+                        *t,
+                        theta * h,
+                        (y, &dydt),
+                        (&y_event, &dydt_event),
+                    );
                 }
                 observer.point(t_event, &y_event, &dydt_event, mode);
                 if t_event - last_event_time <= 1e-12 * t_event.abs().max(1.0) {

@@ -120,29 +120,6 @@ impl<const N: usize> Step<N> {
         let rest = 1.0 - theta;
         y_start * rest + (self.y_new + (d0 + d1 * theta) * rest) * theta
     }
-
-    /// [`Step::dense`] and [`Step::dense_rate`] together (one set of coefficients).
-    pub fn dense_with_rate(
-        &self,
-        y_start: &SVector<f64, N>,
-        theta: f64,
-        h: f64,
-    ) -> (SVector<f64, N>, SVector<f64, N>) {
-        let [d0, d1] = self.dense_coefficients();
-        let rest = 1.0 - theta;
-        let y = y_start * rest + (self.y_new + (d0 + d1 * theta) * rest) * theta;
-        let d_theta =
-            self.y_new - y_start + d0 * (1.0 - 2.0 * theta) + d1 * (theta * (2.0 - 3.0 * theta));
-        (y, d_theta / h)
-    }
-
-    /// `dy/dt` of the dense output at `theta`, for a step of length `h`.
-    pub fn dense_rate(&self, y_start: &SVector<f64, N>, theta: f64, h: f64) -> SVector<f64, N> {
-        let [d0, d1] = self.dense_coefficients();
-        let d_theta =
-            self.y_new - y_start + d0 * (1.0 - 2.0 * theta) + d1 * (theta * (2.0 - 3.0 * theta));
-        d_theta / h
-    }
 }
 
 /// `(df/dy, df/dt)` at a step's start, shared by every attempt from there.
@@ -350,10 +327,6 @@ mod tests {
             let s = super::step(&system, &(), 0.0, &y, &system.rhs(&(), 0.0, &y), h, &tol);
             assert_eq!(s.dense(&y, 0.0), y);
             assert!((s.dense(&y, 1.0) - s.y_new).norm() < 1e-15);
-            assert_eq!(
-                s.dense_with_rate(&y, 0.3, h),
-                (s.dense(&y, 0.3), s.dense_rate(&y, 0.3, h))
-            );
             (s.dense(&y, 0.5)[0] - (0.5 * h).cos()).abs()
         };
         // The local error of an order-3 interpolant scales like h^4.

@@ -60,8 +60,6 @@ impl EnergyLedger {
 /// What do_step records along the solver's trajectory.
 struct Recorder<'a> {
     car: &'a QuarterCar,
-    /// `(t, car.road.at(t))` where already known (the step's start).
-    known_road: Option<(f64, (f64, f64, f64))>,
     energy: EnergyLedger,
     extremes: (f64, f64),
     mode: Mode,
@@ -86,10 +84,7 @@ impl Observer<STATES, Mode> for Recorder<'_> {
     fn point(&mut self, t: f64, y: &State, dydt: &State, mode: &Mode) {
         let a_s = dydt[index::V_S];
         self.extremes = (self.extremes.0.min(a_s), self.extremes.1.max(a_s));
-        let (x_i, v_i, _) = match self.known_road {
-            Some((known, road)) if known.to_bits() == t.to_bits() => road,
-            _ => self.car.road.at(t),
-        };
+        let (x_i, v_i, _) = self.car.road.at(t);
         self.energy.add(t, powers(self.car, v_i, y, dydt));
         self.last = Some(EndPoint {
             t,
@@ -129,14 +124,8 @@ pub struct QuarterCarModel {
     /// since then, so a road given as a table is followed to second order.
     last_road_velocity: Option<(f64, f64)>,
     /// The car of the (fixed) parameters, from initialization on; each use
-    /// sets the road it needs. After a step its road is the one at the end,
-    /// the inputs held: the road `calculate` builds there, and the next step
-    /// starts with unless an input or its derivative changes.
+    /// sets the road it needs.
     car: Option<QuarterCar>,
-    /// `(t, road.at(t))` for the car's road at the end of the last step. A
-    /// road's value is a function of its fields and `t` alone, so where both
-    /// are the same bits it is reused rather than computed again.
-    end_road: Option<(f64, (f64, f64, f64))>,
     /// The last do_step's end point, for evaluating the outputs there.
     end: Option<EndPoint>,
 }
@@ -191,19 +180,6 @@ impl QuarterCarModel {
         car
     }
 
-    /// The value of `road` at `t` where it is the car's road at the end of
-    /// the last step, bit for bit, and `t` that end.
-    fn known_road(&self, road: &Road, t: f64) -> Option<(f64, f64, f64)> {
-        match (&self.car, self.end_road) {
-            (Some(car), Some((end, value)))
-                if end.to_bits() == t.to_bits() && same_bits(&car.road, road) =>
-            {
-                Some(value)
-            }
-            _ => None,
-        }
-    }
-
     /// The road inputs as known at `time`.
     fn road(&self, vars: &Variables, time: f64) -> Road {
         Road {
@@ -244,28 +220,6 @@ impl QuarterCarModel {
     fn current(&self, vars: &Variables) -> (State, Mode) {
         self.state.unwrap_or_else(|| Self::initial(vars))
     }
-}
-
-/// Whether two roads have the same bits in every field (`==` would take -0
-/// for +0), and so the same value at any time.
-fn same_bits(a: &Road, b: &Road) -> bool {
-    let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
-    let Road {
-        amplitude,
-        frequency,
-        input_time,
-        input_displacement,
-        input_displacement_rate,
-        input_velocity,
-        input_acceleration,
-    } = *a;
-    same(input_time, b.input_time)
-        & same(input_displacement, b.input_displacement)
-        & same(input_velocity, b.input_velocity)
-        & same(input_displacement_rate, b.input_displacement_rate)
-        & same(input_acceleration, b.input_acceleration)
-        & same(amplitude, b.amplitude)
-        & same(frequency, b.frequency)
 }
 
 /// Power delivered by the road, dissipated by the damper and by the tire
@@ -348,7 +302,6 @@ impl Model for QuarterCarModel {
             input_rates: [None, None],
             last_road_velocity: None,
             car: None,
-            end_road: None,
             end: None,
         }
     }
@@ -378,16 +331,8 @@ impl Model for QuarterCarModel {
 
     fn calculate(&self, vars: &Variables, time: f64) -> Result<Calculated, String> {
         let (y, mode) = self.current(vars);
-        let road_now = self.road(vars, time);
-        // After a step the car has this road already, and its value here.
-        let built;
-        let (q, road) = match (&self.car, self.known_road(&road_now, time)) {
-            (Some(car), Some(value)) => (car, value),
-            _ => {
-                built = self.car(vars, time);
-                (&built, built.road.at(time))
-            }
-        };
+        let q = self.car(vars, time);
+        let road = q.road.at(time);
         // The right-hand side depends on the road only through (x_i, v_i): where
         // the point and those are the solver's last, its derivative is reused.
         let e = match &self.end {
@@ -424,7 +369,7 @@ impl Model for QuarterCarModel {
             work_road: self.energy.road,
             dissipated_damper: self.energy.damper,
             dissipated_tire: self.energy.tire,
-            energy: mechanical_energy(q, e.road.0, &y),
+            energy: mechanical_energy(&q, e.road.0, &y),
             control_state: e.control_state as i32,
             branch: if mode.branch() == Branch::Accelerating {
                 1
@@ -445,8 +390,6 @@ impl Model for QuarterCarModel {
     ) -> Result<(), String> {
         let (mut y, mut mode) = self.current(vars);
         let road = self.road(vars, time);
-        let known_road = self.known_road(&road, time).map(|value| (time, value));
-        self.end_road = None;
         // Built again after a restored state (the parameters are final again);
         // the road is set in place rather than on a copy of the car.
         let q = self.car.get_or_insert_with(|| build_car(vars));
@@ -460,7 +403,6 @@ impl Model for QuarterCarModel {
         let mut t = time;
         let mut recorder = Recorder {
             car: q,
-            known_road,
             energy: self.energy,
             extremes: (f64::INFINITY, f64::NEG_INFINITY),
             mode,
@@ -486,13 +428,6 @@ impl Model for QuarterCarModel {
         self.step_extremes = Some(recorder.extremes);
         self.input_rates = [None, None];
         self.last_road_velocity = Some((time, vars.v_r));
-        // The road at the end, the inputs held, for calculate and the next step.
-        let end = time + h;
-        let road = self.road(vars, end);
-        if let Some(car) = &mut self.car {
-            car.road = road;
-            self.end_road = Some((end, road.at(end)));
-        }
         Ok(())
     }
 
@@ -668,7 +603,6 @@ impl Model for QuarterCarModel {
         self.last_road_velocity = has_last.then_some(last);
         // Rebuilt from the restored parameters on first use.
         self.car = None;
-        self.end_road = None;
         self.end = None;
         Ok(())
     }

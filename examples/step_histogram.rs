@@ -2,14 +2,9 @@
 //! step size the controller asks for, per run (TOL env var).
 mod common;
 
-use mr_suspension::solver::*;
-
 fn main() {
     for (control, amp, freq) in common::RUNS {
-        let q = common::car(control, amp, freq);
-        let tol = common::tolerances();
-        let (mut y, mut mode, mut integ) = common::at_rest();
-        let mut t = 0.0;
+        let mut run = common::SolverRun::at_rest(control, amp, freq);
         let n = 20000;
         let mut per = [0u64; 8];
         let mut per_noevent = [0u64; 8];
@@ -18,19 +13,8 @@ fn main() {
         let mut rej_event = 0;
         let mut prev_event = false;
         for k in 0..n {
-            let t_end = (k + 1) as f64 * 1e-3;
-            advance(
-                &q,
-                &mut mode,
-                &mut t,
-                &mut y,
-                t_end,
-                &tol,
-                &mut integ,
-                &mut NoObserver,
-            )
-            .unwrap();
-            let s = integ.statistics;
+            run.advance_to((k + 1) as f64 * 1e-3);
+            let s = run.integrator.statistics;
             let ds = (s.steps - s0) as usize;
             let ev = s.events - e0;
             let dr = s.rejected - r0;
@@ -42,7 +26,7 @@ fn main() {
             if ev == 0 {
                 per_noevent[ds.min(7)] += 1;
             }
-            let b = ((integ.next_step / 1e-3).log2() + 4.0)
+            let b = ((run.integrator.next_step / 1e-3).log2() + 4.0)
                 .floor()
                 .clamp(0.0, 7.0) as usize;
             hist[b] += 1;
@@ -50,10 +34,10 @@ fn main() {
             e0 = s.events;
             r0 = s.rejected;
         }
-        let s = integ.statistics;
+        let s = run.integrator.statistics;
         println!(
             "{control:?} {amp} {freq} tol {:e}: {:.3} steps/ms, {} rejected ({} in or after event intervals), {} events",
-            tol.relative,
+            run.tolerances.relative,
             s.steps as f64 / n as f64,
             s.rejected,
             rej_event,

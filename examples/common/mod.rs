@@ -53,13 +53,46 @@ pub fn tolerances() -> Tolerances<STATES> {
     }
 }
 
-/// At rest, as QuarterCar.fmu starts.
-pub fn at_rest() -> (State, Mode, Integrator) {
-    let mode = Mode::Moving {
-        branch: Branch::Accelerating,
-        side: Side::Compression,
-    };
-    (State::zeros(), mode, Integrator::new(1e-4))
+/// One of the runs on the solver alone, from rest as QuarterCar.fmu starts,
+/// with QuarterCar.fmu's solver settings.
+pub struct SolverRun {
+    pub car: QuarterCar,
+    pub tolerances: Tolerances<STATES>,
+    pub t: f64,
+    pub y: State,
+    pub mode: Mode,
+    pub integrator: Integrator,
+}
+
+impl SolverRun {
+    pub fn at_rest(control: Control, amplitude: f64, frequency: f64) -> Self {
+        Self {
+            car: car(control, amplitude, frequency),
+            tolerances: tolerances(),
+            t: 0.0,
+            y: State::zeros(),
+            mode: Mode::Moving {
+                branch: Branch::Accelerating,
+                side: Side::Compression,
+            },
+            integrator: Integrator::new(1e-4),
+        }
+    }
+
+    /// Integrates on to `t_end`, as one fmi2DoStep does.
+    pub fn advance_to(&mut self, t_end: f64) {
+        advance(
+            &self.car,
+            &mut self.mode,
+            &mut self.t,
+            &mut self.y,
+            t_end,
+            &self.tolerances,
+            &mut self.integrator,
+            &mut NoObserver,
+        )
+        .unwrap();
+    }
 }
 
 #[path = "../../src/bin/fmu/importer.rs"]

@@ -128,6 +128,19 @@ class _Coupled:
         self.damper.free()
 
 
+def _diverged(rec, k) -> bool:
+    """Whether row k left the physical range (non-finite, or |v_rel| over 1e3 m/s);
+    the rows after it are then marked NaN."""
+    if np.isfinite(rec[k][:8]).all() and abs(rec[k][4]) <= 1e3:
+        return False
+    rec[k + 1 :] = np.nan
+    return True
+
+
+def _result(rec, h, n, wall, info) -> "Result":
+    return Result(h, np.arange(n + 1) * h, {name: rec[:, j] for j, name in enumerate(RECORD)}, wall, info)
+
+
 def _run(chassis_path, damper_path, h, stop_time, road_amplitude, road_frequency, implicit, dfdv, theta=1.0,
          record_branch=False, input_derivative=False):
     n = int(round(stop_time / h))
@@ -168,14 +181,12 @@ def _run(chassis_path, damper_path, h, stop_time, road_amplitude, road_frequency
             if k < n:
                 cf.doStep(t, h)
                 df.doStep(t, h)
-            if not np.isfinite(rec[k][:8]).all() or abs(rec[k][4]) > 1e3:  # diverged
-                rec[k + 1 :] = np.nan
+            if _diverged(rec, k):
                 break
     finally:
         wall = _time.perf_counter() - t0
         cp.free()
-    out = {name: rec[:, j] for j, name in enumerate(RECORD)}
-    return Result(h, np.arange(n + 1) * h, out, wall, dict(S=S, implicit=implicit))
+    return _result(rec, h, n, wall, dict(S=S, implicit=implicit))
 
 
 def run_explicit(chassis_path, damper_path, h, stop_time, road_amplitude=0.025, road_frequency=1.2, dfdv="none",
@@ -295,15 +306,12 @@ def run_implicit(chassis_path, damper_path, h, stop_time, road_amplitude=0.025, 
             cf.setReal(cp.c_f, [F])
             cf.doStep(t, h)
             record(k + 1, F, i, c)
-            if not np.isfinite(rec[k + 1][:8]).all() or abs(rec[k + 1][4]) > 1e3:  # diverged
-                rec[k + 2 :] = np.nan
+            if _diverged(rec, k + 1):
                 break
     finally:
         wall = _time.perf_counter() - t0
         cp.free()
-    out = {name: rec[:, j] for j, name in enumerate(RECORD)}
-    info = dict(S=S, S_s=S_s, implicit=True, iterations=iterations, locked=locked)
-    return Result(h, np.arange(n + 1) * h, out, wall, info)
+    return _result(rec, h, n, wall, dict(S=S, S_s=S_s, implicit=True, iterations=iterations, locked=locked))
 
 
 # ---- the reference: QuarterCar.fmu on its built-in road ---------------------------------------

@@ -286,11 +286,14 @@ pub fn advance<S: System<N>, const N: usize>(
         let mut g_new = [0.0; MAX_EVENTS];
         system.events(mode, t_new, &step.y_new, &dydt_new, &mut g_new);
 
-        // The first event that fires inside the step, if any.
+        // The first event that fires inside the step by the dense output, if
+        // any; the others' dense switches are kept as guesses for `refine`.
         let mut first: Option<(usize, f64)> = None;
+        let mut dense_theta = [f64::NAN; MAX_EVENTS];
         for i in 0..n_events {
             if g[i] > 0.0 && g_new[i] <= 0.0 {
                 let theta = locate(system, mode, *t, h, &step, i, g[i], g_new[i]);
+                dense_theta[i] = theta;
                 if first.is_none_or(|(_, best)| theta < best) {
                     first = Some((i, theta));
                 }
@@ -312,33 +315,36 @@ pub fn advance<S: System<N>, const N: usize>(
                 g = g_new;
                 observer.point(*t, y, &dydt, mode);
             }
-            Some((index, dense_theta)) => {
+            Some((dense_first, _)) => {
                 // The dense output is not error-controlled and, in the stiff
                 // direction, not on the slow manifold: where the damper's
                 // slope is 1e7 N.s/m its small error in v is a large one in
-                // the acceleration, and so in the switch time. Refine the
-                // switch with real steps from t, whose ends are.
-                let (theta, step) = refine(
+                // the acceleration, and so in the switch time (and in the
+                // order of two switches close together). Refine the switch
+                // with real steps from t, whose ends are.
+                let (index, switch) = first_switch(
                     system,
                     mode,
                     (*t, y, &dydt),
                     &linearization,
-                    h,
                     tolerances,
-                    index,
-                    (g[index], dense_theta),
-                    step,
-                    g_new[index],
+                    &g[..n_events],
+                    (dense_first, &dense_theta),
+                    SpanEnd {
+                        length: h,
+                        step,
+                        g: g_new,
+                    },
                 );
-                let t_event = *t + theta * h;
-                let y_event = step.y_new;
+                let t_event = *t + switch.length;
+                let y_event = switch.step.y_new;
                 let dydt_event = system.rhs(mode, t_event, &y_event);
                 if observer.wants_midpoints() {
                     midpoint(
                         observer,
                         mode,
                         *t,
-                        theta * h,
+                        switch.length,
                         (y, &dydt),
                         (&y_event, &dydt_event),
                     );
@@ -391,54 +397,131 @@ fn quartic_root(x: f64) -> f64 {
     x.sqrt().sqrt()
 }
 
-/// Refines a switch located on the dense output with real steps from the
-/// step's start (secant with the Illinois safeguard on the step length). The
-/// step returned ends on the fired side, within 1e-12 s of the switch.
+/// A real step from the start of an accepted step, ending on the fired side
+/// of some event.
+struct SpanEnd<const N: usize> {
+    /// The step's length (s).
+    length: f64,
+    step: rodas4::Step<N>,
+    /// The event functions at its end.
+    g: [f64; MAX_EVENTS],
+}
+
+/// The first switch inside an accepted step (`end`, from `start`), placed
+/// with real steps: the event to apply and a step from `start` that ends on
+/// its fired side, within 1e-12 s of its switch. `g_start` holds the event
+/// functions at the start; `dense_first` is the first event by the dense
+/// output, `dense_theta` each fired event's dense switch (NaN where none).
+///
+/// The dense output can misplace a switch by several per cent of the step,
+/// so it can order two switches wrongly. An event that has fired at the
+/// point refined for another one switched before it (its function was
+/// positive at the start): that event is refined instead, inside the shorter
+/// span, from the values at the span's ends (already known, no extra
+/// right-hand side). Applying the later event would have left the earlier
+/// one's function non-positive at the restart, so it would not fire at all
+/// until its function turned positive again.
+///
+/// Each event is refined at most once, so this ends after at most as many
+/// refinements as there are events. An event refined before that has fired
+/// again at a later refinement's point (an earlier time) switched between
+/// that point and its own refined one, which is within the width of its
+/// switch: so it switched within the width of this point too, unless its
+/// function crosses zero more than once inside the step (which the step's
+/// end cannot show either). The two are simultaneous, and the one refined
+/// last is applied. The other is not: after the apply the functions are
+/// evaluated in the new mode; if the other's is positive there, it fires
+/// where it next crosses zero, but if it is non-positive it goes unseen until
+/// it turns positive again. The solver cannot apply it on its own, since an
+/// index may name a different event in the new mode (in the quarter car, 0
+/// and 1 are the relay and the skyhook switch while moving, but the lock's
+/// two ends while locked).
+#[allow(clippy::too_many_arguments)]
+fn first_switch<S: System<N>, const N: usize>(
+    system: &S,
+    mode: &S::Mode,
+    start: (f64, &SVector<f64, N>, &SVector<f64, N>),
+    linearization: &rodas4::Linearization<N>,
+    tolerances: &Tolerances<N>,
+    g_start: &[f64],
+    (dense_first, dense_theta): (usize, &[f64; MAX_EVENTS]),
+    end: SpanEnd<N>,
+) -> (usize, SpanEnd<N>) {
+    let h = end.length;
+    let mut index = dense_first;
+    let mut end = end;
+    let mut refined = [false; MAX_EVENTS];
+    loop {
+        refined[index] = true;
+        // Outside the span (or NaN), `secant` starts from regula falsi.
+        let guess = dense_theta[index] * (h / end.length);
+        end = refine(
+            system,
+            mode,
+            start,
+            linearization,
+            tolerances,
+            index,
+            (g_start[index], guess),
+            end,
+        );
+        let earlier =
+            (0..g_start.len()).find(|&j| !refined[j] && g_start[j] > 0.0 && end.g[j] <= 0.0);
+        match earlier {
+            Some(j) => index = j,
+            None => return (index, end),
+        }
+    }
+}
+
+/// Refines the switch of event `index` inside the span from `start` to
+/// `end` (on its fired side) with real steps from `start` (secant with the
+/// Illinois safeguard on the step length, from `guess`, a fraction of the
+/// span). The step returned ends on the fired side, within 1e-12 s of the
+/// switch.
 #[allow(clippy::too_many_arguments)]
 fn refine<S: System<N>, const N: usize>(
     system: &S,
     mode: &S::Mode,
     (t, y, dydt): (f64, &SVector<f64, N>, &SVector<f64, N>),
     linearization: &rodas4::Linearization<N>,
-    h: f64,
     tolerances: &Tolerances<N>,
     index: usize,
     (g_start, guess): (f64, f64),
-    full_step: rodas4::Step<N>,
-    g_end: f64,
-) -> (f64, rodas4::Step<N>) {
-    let mut best = full_step;
+    end: SpanEnd<N>,
+) -> SpanEnd<N> {
+    let span = end.length;
+    let g_end = end.g[index];
+    let mut best = end;
     let mut out = [0.0; MAX_EVENTS];
-    let hi = secant(
+    secant(
         (g_start, g_end),
         guess,
         60,
-        1e-12 * t.abs().max(1.0) / h,
+        1e-12 * t.abs().max(1.0) / span,
         |theta| {
-            let trial = rodas4::step_with(
-                system,
-                mode,
-                t,
-                y,
-                dydt,
-                linearization,
-                theta * h,
-                tolerances,
-            );
+            let length = theta * span;
+            let trial =
+                rodas4::step_with(system, mode, t, y, dydt, linearization, length, tolerances);
             if !trial.error_norm.is_finite() {
                 return None;
             }
-            let t_trial = t + theta * h;
+            let t_trial = t + length;
             let dydt_trial = system.rhs(mode, t_trial, &trial.y_new);
             system.events(mode, t_trial, &trial.y_new, &dydt_trial, &mut out);
             let g = out[index];
+            // The bracket's fired end, where `secant` returns.
             if g <= 0.0 {
-                best = trial;
+                best = SpanEnd {
+                    length,
+                    step: trial,
+                    g: out,
+                };
             }
             Some(g)
         },
     );
-    (hi, best)
+    best
 }
 
 /// Finds where event `index` fires inside an accepted step, as the fraction

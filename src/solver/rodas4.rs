@@ -246,8 +246,11 @@ pub fn step_with<S: System<N>, const N: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Integrator, MAX_EVENTS, Observer, System, Tolerances, advance};
+    use super::super::{
+        Integrator, MAX_EVENTS, NoObserver, Observer, System, Tolerances, advance, locate,
+    };
     use nalgebra::{SMatrix, Vector1, Vector2};
+    use std::cell::RefCell;
 
     /// Prothero-Robinson: y' = lambda (y - cos t) - sin t, exact y = cos t for
     /// any lambda; with lambda = -1e6 it is as stiff as the damper near v = 0.
@@ -417,5 +420,158 @@ mod tests {
         assert!((t - 2.0).abs() < 1e-15);
         // Energy is conserved across located bounces: v^2/2 + g h = g.
         assert!((0.5 * y[1] * y[1] + 9.81 * y[0] - 9.81).abs() < 1e-7);
+    }
+
+    /// `y = 1 - (1 - t)^4`, by quadrature of `y' = 4 (1 - t)^3`: real RODAS4
+    /// steps are exact for it (order 4), but the order-3 dense output of one
+    /// step over [0, 1] is not, and puts the time `y` reaches a level up to
+    /// several per cent of the step off: late for low levels, early for high
+    /// ones. (A stiff Prothero-Robinson component would misplace it too, but
+    /// there the real steps' rate is off as well, by order reduction, so the
+    /// switch times could not be checked to the refinement's width.) Event 0
+    /// fires where `y` reaches `level`, event 1 as `second` says; `apply`
+    /// only records which fired when.
+    struct TwoSwitches {
+        level: f64,
+        second: Second,
+        applied: RefCell<Vec<(usize, f64)>>,
+    }
+
+    enum Second {
+        At(f64),
+        /// The same function as event 0: both switch at one instant.
+        WithTheFirst,
+    }
+
+    impl System<1> for TwoSwitches {
+        type Mode = ();
+        fn rhs(&self, _: &(), t: f64, _: &Vector1<f64>) -> Vector1<f64> {
+            Vector1::new(4.0 * (1.0 - t).powi(3))
+        }
+        fn jacobian(&self, _: &(), t: f64, _: &Vector1<f64>) -> (SMatrix<f64, 1, 1>, Vector1<f64>) {
+            (
+                SMatrix::<f64, 1, 1>::new(0.0),
+                Vector1::new(-12.0 * (1.0 - t).powi(2)),
+            )
+        }
+        fn events(
+            &self,
+            _: &(),
+            t: f64,
+            y: &Vector1<f64>,
+            _: &Vector1<f64>,
+            out: &mut [f64; MAX_EVENTS],
+        ) -> usize {
+            out[0] = self.level - y[0];
+            out[1] = match self.second {
+                Second::At(time) => time - t,
+                Second::WithTheFirst => out[0],
+            };
+            2
+        }
+        fn apply(&self, _: &mut (), index: usize, t: f64, _: &mut Vector1<f64>) {
+            self.applied.borrow_mut().push((index, t));
+        }
+    }
+
+    impl TwoSwitches {
+        fn new(level: f64, second: Second) -> Self {
+            Self {
+                level,
+                second,
+                applied: RefCell::default(),
+            }
+        }
+
+        /// Where event 0 really fires.
+        fn crossing(&self) -> f64 {
+            1.0 - (1.0 - self.level).powf(0.25)
+        }
+
+        /// Where the dense output of one step over [0, 1] puts it.
+        fn dense_crossing(&self) -> f64 {
+            let y = Vector1::new(0.0);
+            let step = super::step(self, &(), 0.0, &y, &self.rhs(&(), 0.0, &y), 1.0, &ONE_STEP);
+            locate(
+                self,
+                &(),
+                0.0,
+                1.0,
+                &step,
+                0,
+                self.level,
+                self.level - step.y_new[0],
+            )
+        }
+
+        /// Integrates [0, 1], in one step but where a switch cuts it short;
+        /// returns the switches applied.
+        fn run(self) -> Vec<(usize, f64)> {
+            let (mut t, mut y) = (0.0, Vector1::new(0.0));
+            let mut integrator = Integrator::new(1.0);
+            advance(
+                &self,
+                &mut (),
+                &mut t,
+                &mut y,
+                1.0,
+                &ONE_STEP,
+                &mut integrator,
+                &mut NoObserver,
+            )
+            .unwrap();
+            assert_eq!(t, 1.0);
+            self.applied.into_inner()
+        }
+    }
+
+    /// Loose enough to take [0, 1] in one step; real steps are exact anyway.
+    const ONE_STEP: Tolerances<1> = Tolerances {
+        relative: 1.0,
+        nominal: Vector1::new(1.0),
+        max_step: 1.0,
+    };
+
+    #[test]
+    fn two_switches_in_one_step_are_applied_in_their_real_order() {
+        // The dense output puts event 0 after event 1 where it is really
+        // before, and then before where it is really after. Applying the
+        // later switch first would leave the earlier one's function
+        // non-positive from then on: it would never fire.
+        for (level, t_second) in [(0.5, 0.165), (0.9, 0.4)] {
+            let system = TwoSwitches::new(level, Second::At(t_second));
+            let (real, dense) = (system.crossing(), system.dense_crossing());
+            assert!(
+                (real < t_second) != (dense < t_second),
+                "level {level}: no misordering to correct (crossing {real}, dense {dense})"
+            );
+            let mut expected = [(0, real), (1, t_second)];
+            expected.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let applied = system.run();
+            assert_eq!(applied.len(), 2, "level {level}: {applied:?}");
+            for (&(index, time), (expected_index, expected_time)) in applied.iter().zip(expected) {
+                assert!(
+                    index == expected_index && (time - expected_time).abs() <= 1e-12,
+                    "level {level}: {applied:?}, expected {expected:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn simultaneous_switches_end_the_refinement() {
+        // Event 0 is refined first, event 1 has fired at its point and is
+        // refined on the span before it, and event 0 has fired again at
+        // event 1's point: they are simultaneous, and one is applied at
+        // their instant. The other's function stays non-positive after the
+        // apply, so it goes unseen, as `first_switch` documents.
+        let system = TwoSwitches::new(0.5, Second::WithTheFirst);
+        let real = system.crossing();
+        let applied = system.run();
+        assert_eq!(applied.len(), 1, "{applied:?}");
+        assert!(
+            (applied[0].1 - real).abs() <= 1e-12,
+            "{applied:?} vs {real}"
+        );
     }
 }

@@ -238,23 +238,10 @@ pub fn advance<S: System<N>, const N: usize>(
         let step = rodas4::step_with(system, mode, *t, y, &dydt, &linearization, h, tolerances);
         // A NaN error norm is a failed step too.
         if step.error_norm.is_nan() || step.error_norm > 1.0 {
-            integrator.statistics.rejected += 1;
-            let factor = if step.error_norm.is_finite() {
-                (0.9 / quartic_root(step.error_norm)).clamp(0.1, 0.9)
-            } else {
-                0.1
-            };
-            integrator.next_step = h * factor;
+            reject(integrator, h, step.error_norm, *t, min_step(*t))?;
             after_rejection = true;
-            if integrator.next_step < min_step(*t) {
-                return Err(SolverError::StepSizeUnderflow {
-                    time: *t,
-                    step: integrator.next_step,
-                });
-            }
             continue;
         }
-        integrator.statistics.steps += 1;
         let error = step.error_norm.max(1e-10);
         let mut grow = 0.9 / quartic_root(error);
         // Gustafsson's predictive control: where the error grows from step to
@@ -302,6 +289,7 @@ pub fn advance<S: System<N>, const N: usize>(
 
         match first {
             None => {
+                integrator.statistics.steps += 1;
                 if observer.wants_midpoints() {
                     midpoint(observer, mode, *t, h, (y, &dydt), (&step.y_new, &dydt_new));
                 }
@@ -336,6 +324,28 @@ pub fn advance<S: System<N>, const N: usize>(
                         g: g_new,
                     },
                 );
+                // The step to the switch is a step of its own, and the
+                // state it ends on decides the motion after the switch
+                // (where the relay is ill-conditioned, a state error there
+                // is amplified some 1e4 times). So it must meet the
+                // tolerance like any other, though it is shorter than the
+                // step just accepted: a Rosenbrock method's error estimate
+                // in the stiff components need not shrink with the step.
+                // Where it does not meet it, retry from `t` with a step
+                // short of the switch, as after a rejection; the switch is
+                // then refined from a later start.
+                if switch.step.error_norm > 1.0 {
+                    reject(
+                        integrator,
+                        switch.length,
+                        switch.step.error_norm,
+                        *t,
+                        min_step(*t),
+                    )?;
+                    after_rejection = true;
+                    continue;
+                }
+                integrator.statistics.steps += 1;
                 let t_event = *t + switch.length;
                 let y_event = switch.step.y_new;
                 let dydt_event = system.rhs(mode, t_event, &y_event);
@@ -387,6 +397,31 @@ pub fn advance<S: System<N>, const N: usize>(
                 observer.point(*t, y, &dydt, mode);
             }
         }
+    }
+    Ok(())
+}
+
+/// After an attempt of length `h` with an error above the tolerance (in
+/// units of it; NaN or infinite for a failed one): the next, shorter attempt.
+fn reject(
+    integrator: &mut Integrator,
+    h: f64,
+    error_norm: f64,
+    t: f64,
+    min_step: f64,
+) -> Result<(), SolverError> {
+    integrator.statistics.rejected += 1;
+    let factor = if error_norm.is_finite() {
+        (0.9 / quartic_root(error_norm)).clamp(0.1, 0.9)
+    } else {
+        0.1
+    };
+    integrator.next_step = h * factor;
+    if integrator.next_step < min_step {
+        return Err(SolverError::StepSizeUnderflow {
+            time: t,
+            step: integrator.next_step,
+        });
     }
     Ok(())
 }

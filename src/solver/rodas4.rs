@@ -574,4 +574,88 @@ mod tests {
             "{applied:?} vs {real}"
         );
     }
+
+    /// `y' = 1 + bump(t)`, a Gaussian bump of height 1 and width `WIDTH`
+    /// centred on `BUMP`, and a switch at `SWITCH`: the nodes of a step over
+    /// [0, 1] (0, 0.21, 0.386, 0.63, 1) all miss the bump, so that step's
+    /// error estimate is zero, while the step from 0 to the switch has its
+    /// node 0.63 on the bump's peak.
+    struct BumpBeforeSwitch;
+
+    const BUMP: f64 = 0.63 * SWITCH;
+    const WIDTH: f64 = 0.01;
+    const SWITCH: f64 = 0.5;
+
+    fn bump(t: f64) -> f64 {
+        (-((t - BUMP) / WIDTH).powi(2)).exp()
+    }
+
+    impl System<1> for BumpBeforeSwitch {
+        type Mode = ();
+        fn rhs(&self, _: &(), t: f64, _: &Vector1<f64>) -> Vector1<f64> {
+            Vector1::new(1.0 + bump(t))
+        }
+        fn jacobian(&self, _: &(), t: f64, _: &Vector1<f64>) -> (SMatrix<f64, 1, 1>, Vector1<f64>) {
+            (
+                SMatrix::<f64, 1, 1>::new(0.0),
+                Vector1::new(-2.0 * (t - BUMP) / (WIDTH * WIDTH) * bump(t)),
+            )
+        }
+        fn events(
+            &self,
+            _: &(),
+            t: f64,
+            _: &Vector1<f64>,
+            _: &Vector1<f64>,
+            out: &mut [f64; MAX_EVENTS],
+        ) -> usize {
+            out[0] = SWITCH - t;
+            1
+        }
+        fn apply(&self, _: &mut (), _: usize, _: f64, _: &mut Vector1<f64>) {}
+    }
+
+    #[test]
+    fn the_step_to_a_switch_meets_the_tolerance() {
+        // Taking the step to the switch without checking its error (it is
+        // shorter than a step just accepted) put y there at 0.7357, 0.22
+        // off: its one node on the bump weighed it as if it were wide.
+        let tol = Tolerances {
+            relative: 1e-6,
+            nominal: Vector1::new(1.0),
+            max_step: 1.0,
+        };
+        let (mut t, mut y) = (0.0, Vector1::new(0.0));
+        let mut integrator = Integrator::new(1.0);
+        struct AtSwitch(Option<f64>);
+        impl Observer<1, ()> for AtSwitch {
+            fn point(&mut self, t: f64, y: &Vector1<f64>, _: &Vector1<f64>, _: &()) {
+                if t == SWITCH {
+                    self.0.get_or_insert(y[0]);
+                }
+            }
+        }
+        let mut at_switch = AtSwitch(None);
+        advance(
+            &BumpBeforeSwitch,
+            &mut (),
+            &mut t,
+            &mut y,
+            1.0,
+            &tol,
+            &mut integrator,
+            &mut at_switch,
+        )
+        .unwrap();
+        // The bump lies wholly inside (0, SWITCH): its integral there is
+        // WIDTH sqrt(pi) to far below rounding (erfc(31) < 1e-400).
+        let exact = SWITCH + WIDTH * std::f64::consts::PI.sqrt();
+        let y_switch = at_switch.0.expect("the switch at 0.5 was applied");
+        assert!(
+            (y_switch - exact).abs() < 1e-5,
+            "y at the switch {y_switch}, exact {exact} ({:?})",
+            integrator.statistics
+        );
+        assert_eq!(integrator.statistics.events, 1);
+    }
 }

@@ -616,6 +616,37 @@ impl System<STATES> for QuarterCar {
         }
     }
 
+    /// While moving: the relay's `s da/dt`, from `d2y/dt2 = J dy/dt + df/dt`,
+    /// and the skyhook switch's `side a`. While locked the rates are not
+    /// needed: the lock's ends are not grazed.
+    fn event_rates(
+        &self,
+        mode: &Mode,
+        _: f64,
+        _: &State,
+        dydt: &State,
+        (jacobian, dfdt): &(Jacobian, State),
+        out: &mut [f64; MAX_EVENTS],
+    ) {
+        out.fill(f64::NAN);
+        if let Mode::Moving { branch, side } = *mode {
+            let mut n = 0;
+            if self.has_hysteresis() {
+                // The V_U row of d2y/dt2 less the V_S row.
+                let relative_jerk = (0..STATES)
+                    .map(|c| (jacobian[(V_U, c)] - jacobian[(V_S, c)]) * dydt[c])
+                    .sum::<f64>()
+                    + dfdt[V_U]
+                    - dfdt[V_S];
+                out[n] = branch.sign() * relative_jerk;
+                n += 1;
+            }
+            if self.is_skyhook() {
+                out[n] = side.sign() * (dydt[V_U] - dydt[V_S]);
+            }
+        }
+    }
+
     fn apply(&self, mode: &mut Mode, index: usize, t: f64, y: &mut State) {
         match *mode {
             Mode::Moving { branch, side } => {
@@ -968,6 +999,44 @@ mod tests {
                         "{mode:?} d{r}/dt: fd {} analytic {}",
                         column[r],
                         dfdt[r]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn event_rates_are_the_event_functions_change_along_the_motion() {
+        // d/dt of each event function along the solution through (t, y),
+        // by central differences on its second-order Taylor path.
+        for control in CONTROLS {
+            let q = car(control);
+            for (branch, side) in [
+                (Branch::Decelerating, Side::Rebound),
+                (Branch::Accelerating, Side::Compression),
+            ] {
+                let mode = Mode::Moving { branch, side };
+                let (y, t) = (sample_state(), 0.3);
+                let dydt = q.rhs(&mode, t, &y);
+                let linearization = q.jacobian(&mode, t, &y);
+                let mut rates = [0.0; MAX_EVENTS];
+                q.event_rates(&mode, t, &y, &dydt, &linearization, &mut rates);
+                let second = linearization.0 * dydt + linearization.1;
+                let along = |d: f64| {
+                    let y_d = y + dydt * d + second * (0.5 * d * d);
+                    let mut out = [0.0; MAX_EVENTS];
+                    let n = q.events(&mode, t + d, &y_d, &q.rhs(&mode, t + d, &y_d), &mut out);
+                    (out, n)
+                };
+                let h = 1e-5;
+                let ((up, n), (down, _)) = (along(h), along(-h));
+                assert_eq!(n, if q.is_skyhook() { 2 } else { 1 });
+                for i in 0..n {
+                    let fd = (up[i] - down[i]) / (2.0 * h);
+                    assert!(
+                        (fd - rates[i]).abs() < 1e-4 * fd.abs().max(1.0),
+                        "{control:?} {mode:?} event {i}: fd {fd} analytic {}",
+                        rates[i]
                     );
                 }
             }

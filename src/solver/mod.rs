@@ -52,6 +52,25 @@ pub trait System<const N: usize> {
 
     /// Applies event `index`, located at `(t, y)`; may change `mode` and `y`.
     fn apply(&self, mode: &mut Self::Mode, index: usize, t: f64, y: &mut SVector<f64, N>);
+
+    /// The time derivatives of the event functions at `(t, y)`, given the
+    /// right-hand side `dydt` and `linearization` = `(df/dy, df/dt)` there,
+    /// written into `out` (NaN where not known; the default knows none).
+    /// With them the solver finds an event function that dips to zero and
+    /// back inside one step, which its signs at the step's ends do not show.
+    #[allow(clippy::type_complexity)]
+    fn event_rates(
+        &self,
+        mode: &Self::Mode,
+        t: f64,
+        y: &SVector<f64, N>,
+        dydt: &SVector<f64, N>,
+        linearization: &(SMatrix<f64, N, N>, SVector<f64, N>),
+        out: &mut [f64; MAX_EVENTS],
+    ) {
+        let _ = (mode, t, y, dydt, linearization);
+        out.fill(f64::NAN);
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -260,6 +279,7 @@ pub fn advance<S: System<N>, const N: usize>(
         }
 
         let t_new = *t + h;
+        let y_end = step.y_new;
         // Where another step follows, its Jacobian comes with the right-hand
         // side (they share the damper's terms); it is dropped if a switch
         // inside this step moves the next start.
@@ -287,14 +307,45 @@ pub fn advance<S: System<N>, const N: usize>(
             }
         }
 
-        match first {
+        // With no sign change, an event function may still have dipped to
+        // zero and back inside the step (a relay whose acceleration grazes
+        // zero): the first switch is then inside a shorter real step.
+        let dip = match first {
+            Some(_) => None,
+            None => find_dip(
+                system,
+                mode,
+                (*t, y, &dydt),
+                &linearization,
+                tolerances,
+                h,
+                (&step.y_new, &dydt_new, linearization_new.as_ref()),
+                (&g[..n_events], &g_new),
+            ),
+        };
+        let switch = match (first, dip) {
+            (Some((index, _)), _) => Some((
+                index,
+                SpanEnd {
+                    length: h,
+                    step,
+                    g: g_new,
+                },
+            )),
+            (None, Some((index, guess, end))) => {
+                dense_theta[index] = guess;
+                Some((index, end))
+            }
+            (None, None) => None,
+        };
+        match switch {
             None => {
                 integrator.statistics.steps += 1;
                 if observer.wants_midpoints() {
-                    midpoint(observer, mode, *t, h, (y, &dydt), (&step.y_new, &dydt_new));
+                    midpoint(observer, mode, *t, h, (y, &dydt), (&y_end, &dydt_new));
                 }
                 *t = t_new;
-                *y = step.y_new;
+                *y = y_end;
                 dydt = dydt_new;
                 if let Some(linearization_new) = linearization_new {
                     linearization = linearization_new;
@@ -303,7 +354,7 @@ pub fn advance<S: System<N>, const N: usize>(
                 g = g_new;
                 observer.point(*t, y, &dydt, mode);
             }
-            Some((dense_first, _)) => {
+            Some((dense_first, end)) => {
                 // The dense output is not error-controlled and, in the stiff
                 // direction, not on the slow manifold: where the damper's
                 // slope is 1e7 N.s/m its small error in v is a large one in
@@ -318,11 +369,7 @@ pub fn advance<S: System<N>, const N: usize>(
                     tolerances,
                     &g[..n_events],
                     (dense_first, &dense_theta),
-                    SpanEnd {
-                        length: h,
-                        step,
-                        g: g_new,
-                    },
+                    end,
                 );
                 // The step to the switch is a step of its own, and the
                 // state it ends on decides the motion after the switch
@@ -430,6 +477,137 @@ fn reject(
 /// of the cost of `powf`).
 fn quartic_root(x: f64) -> f64 {
     x.sqrt().sqrt()
+}
+
+/// An event that fires inside an accepted step although its function is
+/// positive at both ends: the function falls at the start, so that its
+/// tangent there reaches zero inside the step, and rises at the end (by the
+/// system's event rates), and the cubic Hermite interpolant of
+/// the ends' values and rates dips to zero or below between them. A real
+/// step to the interpolant's minimum then decides: where the function is not
+/// positive there, the event (the earliest such minimum's), a guess of its
+/// switch as a fraction of the step (the interpolant's first zero), and
+/// that step, ending on its fired side. The rates at the end need the
+/// Jacobian there, computed only if some function falls at the start.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn find_dip<S: System<N>, const N: usize>(
+    system: &S,
+    mode: &S::Mode,
+    (t, y, dydt): (f64, &SVector<f64, N>, &SVector<f64, N>),
+    linearization: &rodas4::Linearization<N>,
+    tolerances: &Tolerances<N>,
+    h: f64,
+    (y_end, dydt_end, linearization_end): (
+        &SVector<f64, N>,
+        &SVector<f64, N>,
+        Option<&rodas4::Linearization<N>>,
+    ),
+    (g_start, g_end): (&[f64], &[f64; MAX_EVENTS]),
+) -> Option<(usize, f64, SpanEnd<N>)> {
+    let mut rate_start = [0.0; MAX_EVENTS];
+    system.event_rates(mode, t, y, dydt, linearization, &mut rate_start);
+    // Falling fast enough that its tangent at the start reaches zero inside
+    // the step: a function that only sags a little (most steps) is passed
+    // without the Jacobian at the end. (A dip that steepens from a gentle
+    // start is missed, as the ends' signs miss any dip.)
+    let falling =
+        |i: usize| g_start[i] > 0.0 && g_end[i] > 0.0 && g_start[i] + h * rate_start[i] <= 0.0;
+    if !(0..g_start.len()).any(falling) {
+        return None;
+    }
+    let computed;
+    let linearization_end = match linearization_end {
+        Some(l) => l,
+        None => {
+            computed = system.jacobian(mode, t + h, y_end);
+            &computed
+        }
+    };
+    let mut rate_end = [0.0; MAX_EVENTS];
+    system.event_rates(
+        mode,
+        t + h,
+        y_end,
+        dydt_end,
+        linearization_end,
+        &mut rate_end,
+    );
+    let mut earliest: Option<(usize, f64, Hermite)> = None;
+    for i in (0..g_start.len()).filter(|&i| falling(i) && rate_end[i] > 0.0) {
+        let cubic = Hermite::new(g_start[i], g_end[i], h * rate_start[i], h * rate_end[i]);
+        let theta = cubic.minimum();
+        if cubic.at(theta) <= 0.0 && earliest.as_ref().is_none_or(|(_, first, _)| theta < *first) {
+            earliest = Some((i, theta, cubic));
+        }
+    }
+    let (index, theta, cubic) = earliest?;
+    let length = theta * h;
+    let trial = rodas4::step_with(system, mode, t, y, dydt, linearization, length, tolerances);
+    if !trial.error_norm.is_finite() {
+        return None;
+    }
+    let mut g_trial = [0.0; MAX_EVENTS];
+    let dydt_trial = system.rhs(mode, t + length, &trial.y_new);
+    system.events(mode, t + length, &trial.y_new, &dydt_trial, &mut g_trial);
+    if g_trial[index] > 0.0 {
+        return None;
+    }
+    let guess = illinois((cubic.at(0.0), cubic.at(theta)), None, 50, 1e-6, |s| {
+        Some(cubic.at(s * theta))
+    }) * theta;
+    Some((
+        index,
+        guess,
+        SpanEnd {
+            length,
+            step: trial,
+            g: g_trial,
+        },
+    ))
+}
+
+/// The cubic on [0, 1] with values `p0`, `p1` and slopes `m0 < 0 < m1` at
+/// its ends (slopes per unit of the interval).
+struct Hermite {
+    p0: f64,
+    p1: f64,
+    m0: f64,
+    m1: f64,
+}
+
+impl Hermite {
+    fn new(p0: f64, p1: f64, m0: f64, m1: f64) -> Self {
+        Self { p0, p1, m0, m1 }
+    }
+
+    fn at(&self, s: f64) -> f64 {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * self.p0
+            + (s3 - 2.0 * s2 + s) * self.m0
+            + (3.0 * s2 - 2.0 * s3) * self.p1
+            + (s3 - s2) * self.m1
+    }
+
+    /// Where the slope, negative at 0 and positive at 1, is zero: the
+    /// quadratic `a s^2 + b s + c` has exactly one root in (0, 1) then.
+    fn minimum(&self) -> f64 {
+        let a = 6.0 * (self.p0 - self.p1) + 3.0 * (self.m0 + self.m1);
+        let b = 6.0 * (self.p1 - self.p0) - 4.0 * self.m0 - 2.0 * self.m1;
+        let c = self.m0;
+        let slope = |s: f64| (a * s + b) * s + c;
+        // Bisection: the sign change is certain, the closed form's
+        // cancellation is not worth the care it needs.
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if slope(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
 }
 
 /// A real step from the start of an accepted step, ending on the fired side

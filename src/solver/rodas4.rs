@@ -658,4 +658,79 @@ mod tests {
         );
         assert_eq!(integrator.statistics.events, 1);
     }
+
+    /// An event function that dips below zero and back inside one step,
+    /// `sign ((t - 1/2)^2 - 1/100)`, zero at 0.4 and 0.6, with its rate
+    /// known; `apply` flips `sign` (the mode) and records the time.
+    struct Dip {
+        applied: RefCell<Vec<f64>>,
+    }
+
+    impl System<1> for Dip {
+        type Mode = f64;
+        fn rhs(&self, _: &f64, _: f64, _: &Vector1<f64>) -> Vector1<f64> {
+            Vector1::new(1.0)
+        }
+        fn jacobian(
+            &self,
+            _: &f64,
+            _: f64,
+            _: &Vector1<f64>,
+        ) -> (SMatrix<f64, 1, 1>, Vector1<f64>) {
+            (SMatrix::<f64, 1, 1>::new(0.0), Vector1::new(0.0))
+        }
+        fn events(
+            &self,
+            sign: &f64,
+            t: f64,
+            _: &Vector1<f64>,
+            _: &Vector1<f64>,
+            out: &mut [f64; MAX_EVENTS],
+        ) -> usize {
+            out[0] = sign * ((t - 0.5).powi(2) - 0.01);
+            1
+        }
+        fn event_rates(
+            &self,
+            sign: &f64,
+            t: f64,
+            _: &Vector1<f64>,
+            _: &Vector1<f64>,
+            _: &(SMatrix<f64, 1, 1>, Vector1<f64>),
+            out: &mut [f64; MAX_EVENTS],
+        ) {
+            out[0] = sign * 2.0 * (t - 0.5);
+        }
+        fn apply(&self, sign: &mut f64, _: usize, t: f64, _: &mut Vector1<f64>) {
+            *sign = -*sign;
+            self.applied.borrow_mut().push(t);
+        }
+    }
+
+    #[test]
+    fn a_function_that_dips_inside_one_step_fires() {
+        // One step covers [0, 1], and the function is 0.24 at both ends:
+        // only its rates (falling at 0, rising at 1) show the dip.
+        let system = Dip {
+            applied: RefCell::default(),
+        };
+        let (mut t, mut y, mut sign) = (0.0, Vector1::new(0.0), 1.0);
+        let mut integrator = Integrator::new(1.0);
+        advance(
+            &system,
+            &mut sign,
+            &mut t,
+            &mut y,
+            1.0,
+            &ONE_STEP,
+            &mut integrator,
+            &mut NoObserver,
+        )
+        .unwrap();
+        let applied = system.applied.into_inner();
+        assert_eq!(applied.len(), 2, "{applied:?}");
+        for (time, expected) in applied.iter().zip([0.4, 0.6]) {
+            assert!((time - expected).abs() <= 1e-12, "{applied:?}");
+        }
+    }
 }

@@ -36,7 +36,7 @@ REQUIRED_ACCURACY = 1e-4
 # (|da/dt| ~ 2 m/s^3) with the damper's slope at 1e5-1e7 N.s/m, a state error e
 # moves the switch by ~ e * (df/dv) / (m_u |da/dt|) and the wheel velocity after
 # it by ~ (jump of f / m_u) times that: an amplification of about 1e4 of the
-# local error (measured: tolerance 1e-6 gives up to 2.4e-2 of amplitude at the
+# local error (measured: tolerance 1e-6 gives up to 1.1e-2 of amplitude at the
 # passive run's branch switches, 1e-8 gives 2.7e-4, 1e-9 gives 3.3e-5). Meeting
 # 1e-4 therefore takes tolerance 1e-9; the FMU's default (1e-6, what the issue
 # prescribes) is for speed. QuarterCar.html says so.
@@ -142,8 +142,8 @@ def test_error_shrinks_with_the_tolerance(qc_fmu, name):
     with error-per-step control gives ~1000^(4/5) ~ 250 for a smooth problem; the
     switch conditioning makes it less regular, 10 is a safe floor that an error the
     tolerance does not control, such as a badly located switch, would not pass).
-    Measured: passive 2.4e-2 -> 3.3e-5, skyhook 1.2 Hz 1.4e-5 -> 2e-8, 10 Hz
-    2.5e-3 -> 3.8e-5."""
+    Measured: passive 1.1e-2 -> 3.3e-5, skyhook 1.2 Hz 4.3e-6 -> 2e-8, 10 Hz
+    2.6e-3 -> 3.4e-5."""
     ref = qs.reference(name)
     worst = {}
     for tol in (1e-6, REFERENCE_TOLERANCE):

@@ -71,6 +71,27 @@ fn balanced_sum(terms: &[String]) -> String {
     }
 }
 
+/// A struct with one documented field per variable, named like it.
+fn field_struct<'a>(
+    s: &mut String,
+    doc: &[&str],
+    derive: &str,
+    name: &str,
+    fields: impl Iterator<Item = &'a crate::declaration::Variable>,
+) {
+    for line in doc {
+        writeln!(s, "/// {line}").unwrap();
+    }
+    writeln!(s, "#[allow(non_snake_case)]").unwrap();
+    writeln!(s, "#[derive({derive})]").unwrap();
+    writeln!(s, "pub struct {name} {{").unwrap();
+    for v in fields {
+        writeln!(s, "    /// {}", v.description.replace('\n', " ")).unwrap();
+        writeln!(s, "    pub {}: {},", v.name, rust_type(v.kind)).unwrap();
+    }
+    writeln!(s, "}}").unwrap();
+}
+
 /// The struct of the calculated variables that `Model::calculate` returns,
 /// and its check for non-finite Reals.
 fn calculated_struct(s: &mut String, decl: &Declaration) {
@@ -80,25 +101,17 @@ fn calculated_struct(s: &mut String, decl: &Declaration) {
         .enumerate()
         .filter(|(_, v)| v.is_calculated())
         .collect();
-    writeln!(
+    field_struct(
         s,
-        "/// The calculated variables (outputs, locals and calculated parameters that"
-    )
-    .unwrap();
-    writeln!(
-        s,
-        "/// are not constant): what `Model::calculate` returns, each field named like"
-    )
-    .unwrap();
-    writeln!(s, "/// its variable.").unwrap();
-    writeln!(s, "#[allow(non_snake_case)]").unwrap();
-    writeln!(s, "#[derive(Clone, Copy, Debug, PartialEq)]").unwrap();
-    writeln!(s, "pub struct Calculated {{").unwrap();
-    for (_, v) in &calculated {
-        writeln!(s, "    /// {}", v.description.replace('\n', " ")).unwrap();
-        writeln!(s, "    pub {}: {},", v.name, rust_type(v.kind)).unwrap();
-    }
-    writeln!(s, "}}").unwrap();
+        &[
+            "The calculated variables (outputs, locals and calculated parameters that",
+            "are not constant): what `Model::calculate` returns, each field named like",
+            "its variable.",
+        ],
+        "Clone, Copy, Debug, PartialEq",
+        "Calculated",
+        calculated.iter().map(|(_, v)| *v),
+    );
     writeln!(s).unwrap();
     let reals: Vec<&(usize, &crate::declaration::Variable)> = calculated
         .iter()
@@ -232,24 +245,16 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(s, "];").unwrap();
     writeln!(s).unwrap();
 
-    writeln!(
-        s,
-        "/// One field per variable, named like it; `Default` holds the start values"
-    )
-    .unwrap();
-    writeln!(
-        s,
-        "/// (calculated variables start at zero until the model computes them)."
-    )
-    .unwrap();
-    writeln!(s, "#[allow(non_snake_case)]").unwrap();
-    writeln!(s, "#[derive(Clone, Debug, PartialEq)]").unwrap();
-    writeln!(s, "pub struct Variables {{").unwrap();
-    for v in vars {
-        writeln!(s, "    /// {}", v.description.replace('\n', " ")).unwrap();
-        writeln!(s, "    pub {}: {},", v.name, rust_type(v.kind)).unwrap();
-    }
-    writeln!(s, "}}").unwrap();
+    field_struct(
+        &mut s,
+        &[
+            "One field per variable, named like it; `Default` holds the start values",
+            "(calculated variables start at zero until the model computes them).",
+        ],
+        "Clone, Debug, PartialEq",
+        "Variables",
+        vars.iter(),
+    );
     writeln!(s).unwrap();
     writeln!(s, "impl Default for Variables {{").unwrap();
     writeln!(s, "    fn default() -> Self {{").unwrap();

@@ -310,14 +310,19 @@ pub fn advance<S: System<N>, const N: usize>(
         // With no sign change, an event function may still have dipped to
         // zero and back inside the step (a relay whose acceleration grazes
         // zero): the first switch is then inside a shorter real step.
+        let start = StepStart {
+            system,
+            mode,
+            t: *t,
+            y,
+            dydt: &dydt,
+            linearization: &linearization,
+            tolerances,
+        };
         let dip = match first {
             Some(_) => None,
             None => find_dip(
-                system,
-                mode,
-                (*t, y, &dydt),
-                &linearization,
-                tolerances,
+                &start,
                 h,
                 (&step.y_new, &dydt_new, linearization_new.as_ref()),
                 (&g[..n_events], &g_new),
@@ -361,16 +366,8 @@ pub fn advance<S: System<N>, const N: usize>(
                 // the acceleration, and so in the switch time (and in the
                 // order of two switches close together). Refine the switch
                 // with real steps from t, whose ends are.
-                let (index, switch) = first_switch(
-                    system,
-                    mode,
-                    (*t, y, &dydt),
-                    &linearization,
-                    tolerances,
-                    &g[..n_events],
-                    (dense_first, &dense_theta),
-                    end,
-                );
+                let (index, switch) =
+                    first_switch(&start, &g[..n_events], (dense_first, &dense_theta), end);
                 // The step to the switch is a step of its own, and the
                 // state it ends on decides the motion after the switch
                 // (where the relay is ill-conditioned, a state error there
@@ -489,13 +486,9 @@ fn quartic_root(x: f64) -> f64 {
 /// switch as a fraction of the step (the interpolant's first zero), and
 /// that step, ending on its fired side. The rates at the end need the
 /// Jacobian there, computed only if some function falls at the start.
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[allow(clippy::type_complexity)]
 fn find_dip<S: System<N>, const N: usize>(
-    system: &S,
-    mode: &S::Mode,
-    (t, y, dydt): (f64, &SVector<f64, N>, &SVector<f64, N>),
-    linearization: &rodas4::Linearization<N>,
-    tolerances: &Tolerances<N>,
+    start: &StepStart<'_, S, N>,
     h: f64,
     (y_end, dydt_end, linearization_end): (
         &SVector<f64, N>,
@@ -504,8 +497,22 @@ fn find_dip<S: System<N>, const N: usize>(
     ),
     (g_start, g_end): (&[f64], &[f64; MAX_EVENTS]),
 ) -> Option<(usize, f64, SpanEnd<N>)> {
+    // No event functions (the mean model, passive): nothing can dip.
+    if g_start.is_empty() {
+        return None;
+    }
+    let StepStart {
+        system, mode, t, ..
+    } = *start;
     let mut rate_start = [0.0; MAX_EVENTS];
-    system.event_rates(mode, t, y, dydt, linearization, &mut rate_start);
+    system.event_rates(
+        mode,
+        t,
+        start.y,
+        start.dydt,
+        start.linearization,
+        &mut rate_start,
+    );
     // Falling fast enough that its tangent at the start reaches zero inside
     // the step: a function that only sags a little (most steps) is passed
     // without the Jacobian at the end. (A dip that steepens from a gentle
@@ -541,29 +548,14 @@ fn find_dip<S: System<N>, const N: usize>(
         }
     }
     let (index, theta, cubic) = earliest?;
-    let length = theta * h;
-    let trial = rodas4::step_with(system, mode, t, y, dydt, linearization, length, tolerances);
-    if !trial.error_norm.is_finite() {
-        return None;
-    }
-    let mut g_trial = [0.0; MAX_EVENTS];
-    let dydt_trial = system.rhs(mode, t + length, &trial.y_new);
-    system.events(mode, t + length, &trial.y_new, &dydt_trial, &mut g_trial);
-    if g_trial[index] > 0.0 {
+    let end = start.reach(theta * h)?;
+    if end.g[index] > 0.0 {
         return None;
     }
     let guess = illinois((cubic.at(0.0), cubic.at(theta)), None, 50, 1e-6, |s| {
         Some(cubic.at(s * theta))
     }) * theta;
-    Some((
-        index,
-        guess,
-        SpanEnd {
-            length,
-            step: trial,
-            g: g_trial,
-        },
-    ))
+    Some((index, guess, end))
 }
 
 /// The cubic on [0, 1] with values `p0`, `p1` and slopes `m0 < 0 < m1` at
@@ -610,6 +602,44 @@ impl Hermite {
     }
 }
 
+/// The start of an accepted step, from which the switch searches take real
+/// steps (with the step's own linearization, as every attempt from there).
+struct StepStart<'a, S: System<N>, const N: usize> {
+    system: &'a S,
+    mode: &'a S::Mode,
+    t: f64,
+    y: &'a SVector<f64, N>,
+    dydt: &'a SVector<f64, N>,
+    linearization: &'a rodas4::Linearization<N>,
+    tolerances: &'a Tolerances<N>,
+}
+
+impl<S: System<N>, const N: usize> StepStart<'_, S, N> {
+    /// A real step of `length` from the start, with the event functions at
+    /// its end; `None` if the step failed (non-finite).
+    fn reach(&self, length: f64) -> Option<SpanEnd<N>> {
+        let step = rodas4::step_with(
+            self.system,
+            self.mode,
+            self.t,
+            self.y,
+            self.dydt,
+            self.linearization,
+            length,
+            self.tolerances,
+        );
+        if !step.error_norm.is_finite() {
+            return None;
+        }
+        let t_end = self.t + length;
+        let dydt_end = self.system.rhs(self.mode, t_end, &step.y_new);
+        let mut g = [0.0; MAX_EVENTS];
+        self.system
+            .events(self.mode, t_end, &step.y_new, &dydt_end, &mut g);
+        Some(SpanEnd { length, step, g })
+    }
+}
+
 /// A real step from the start of an accepted step, ending on the fired side
 /// of some event.
 struct SpanEnd<const N: usize> {
@@ -649,13 +679,8 @@ struct SpanEnd<const N: usize> {
 /// index may name a different event in the new mode (in the quarter car, 0
 /// and 1 are the relay and the skyhook switch while moving, but the lock's
 /// two ends while locked).
-#[allow(clippy::too_many_arguments)]
 fn first_switch<S: System<N>, const N: usize>(
-    system: &S,
-    mode: &S::Mode,
-    start: (f64, &SVector<f64, N>, &SVector<f64, N>),
-    linearization: &rodas4::Linearization<N>,
-    tolerances: &Tolerances<N>,
+    start: &StepStart<'_, S, N>,
     g_start: &[f64],
     (dense_first, dense_theta): (usize, &[f64; MAX_EVENTS]),
     end: SpanEnd<N>,
@@ -668,16 +693,7 @@ fn first_switch<S: System<N>, const N: usize>(
         refined[index] = true;
         // Outside the span (or NaN), `secant` starts from regula falsi.
         let guess = dense_theta[index] * (h / end.length);
-        end = refine(
-            system,
-            mode,
-            start,
-            linearization,
-            tolerances,
-            index,
-            (g_start[index], guess),
-            end,
-        );
+        end = refine(start, index, (g_start[index], guess), end);
         let earlier =
             (0..g_start.len()).find(|&j| !refined[j] && g_start[j] > 0.0 && end.g[j] <= 0.0);
         match earlier {
@@ -692,13 +708,8 @@ fn first_switch<S: System<N>, const N: usize>(
 /// Illinois safeguard on the step length, from `guess`, a fraction of the
 /// span). The step returned ends on the fired side, within 1e-12 s of the
 /// switch.
-#[allow(clippy::too_many_arguments)]
 fn refine<S: System<N>, const N: usize>(
-    system: &S,
-    mode: &S::Mode,
-    (t, y, dydt): (f64, &SVector<f64, N>, &SVector<f64, N>),
-    linearization: &rodas4::Linearization<N>,
-    tolerances: &Tolerances<N>,
+    start: &StepStart<'_, S, N>,
     index: usize,
     (g_start, guess): (f64, f64),
     end: SpanEnd<N>,
@@ -706,30 +717,17 @@ fn refine<S: System<N>, const N: usize>(
     let span = end.length;
     let g_end = end.g[index];
     let mut best = end;
-    let mut out = [0.0; MAX_EVENTS];
     secant(
         (g_start, g_end),
         guess,
         60,
-        1e-12 * t.abs().max(1.0) / span,
+        1e-12 * start.t.abs().max(1.0) / span,
         |theta| {
-            let length = theta * span;
-            let trial =
-                rodas4::step_with(system, mode, t, y, dydt, linearization, length, tolerances);
-            if !trial.error_norm.is_finite() {
-                return None;
-            }
-            let t_trial = t + length;
-            let dydt_trial = system.rhs(mode, t_trial, &trial.y_new);
-            system.events(mode, t_trial, &trial.y_new, &dydt_trial, &mut out);
-            let g = out[index];
+            let trial = start.reach(theta * span)?;
+            let g = trial.g[index];
             // The bracket's fired end, where `secant` returns.
             if g <= 0.0 {
-                best = SpanEnd {
-                    length,
-                    step: trial,
-                    g: out,
-                };
+                best = trial;
             }
             Some(g)
         },

@@ -507,22 +507,34 @@ mod tests {
         /// Integrates [0, 1], in one step but where a switch cuts it short;
         /// returns the switches applied.
         fn run(self) -> Vec<(usize, f64)> {
-            let (mut t, mut y) = (0.0, Vector1::new(0.0));
-            let mut integrator = Integrator::new(1.0);
-            advance(
-                &self,
-                &mut (),
-                &mut t,
-                &mut y,
-                1.0,
-                &ONE_STEP,
-                &mut integrator,
-                &mut NoObserver,
-            )
-            .unwrap();
+            let (t, _) = over_unit_interval(&self, &mut (), &ONE_STEP, &mut NoObserver);
             assert_eq!(t, 1.0);
             self.applied.into_inner()
         }
+    }
+
+    /// Integrates a one-state system from `y(0) = 0` to `t = 1`, trying the
+    /// whole interval as its first step; the time reached and the integrator.
+    fn over_unit_interval<S: System<1>>(
+        system: &S,
+        mode: &mut S::Mode,
+        tolerances: &Tolerances<1>,
+        observer: &mut impl Observer<1, S::Mode>,
+    ) -> (f64, Integrator) {
+        let (mut t, mut y) = (0.0, Vector1::new(0.0));
+        let mut integrator = Integrator::new(1.0);
+        advance(
+            system,
+            mode,
+            &mut t,
+            &mut y,
+            1.0,
+            tolerances,
+            &mut integrator,
+            observer,
+        )
+        .unwrap();
+        (t, integrator)
     }
 
     /// Loose enough to take [0, 1] in one step; real steps are exact anyway.
@@ -625,8 +637,6 @@ mod tests {
             nominal: Vector1::new(1.0),
             max_step: 1.0,
         };
-        let (mut t, mut y) = (0.0, Vector1::new(0.0));
-        let mut integrator = Integrator::new(1.0);
         struct AtSwitch(Option<f64>);
         impl Observer<1, ()> for AtSwitch {
             fn point(&mut self, t: f64, y: &Vector1<f64>, _: &Vector1<f64>, _: &()) {
@@ -636,17 +646,7 @@ mod tests {
             }
         }
         let mut at_switch = AtSwitch(None);
-        advance(
-            &BumpBeforeSwitch,
-            &mut (),
-            &mut t,
-            &mut y,
-            1.0,
-            &tol,
-            &mut integrator,
-            &mut at_switch,
-        )
-        .unwrap();
+        let (_, integrator) = over_unit_interval(&BumpBeforeSwitch, &mut (), &tol, &mut at_switch);
         // The bump lies wholly inside (0, SWITCH): its integral there is
         // WIDTH sqrt(pi) to far below rounding (erfc(31) < 1e-400).
         let exact = SWITCH + WIDTH * std::f64::consts::PI.sqrt();
@@ -714,19 +714,7 @@ mod tests {
         let system = Dip {
             applied: RefCell::default(),
         };
-        let (mut t, mut y, mut sign) = (0.0, Vector1::new(0.0), 1.0);
-        let mut integrator = Integrator::new(1.0);
-        advance(
-            &system,
-            &mut sign,
-            &mut t,
-            &mut y,
-            1.0,
-            &ONE_STEP,
-            &mut integrator,
-            &mut NoObserver,
-        )
-        .unwrap();
+        over_unit_interval(&system, &mut 1.0, &ONE_STEP, &mut NoObserver);
         let applied = system.applied.into_inner();
         assert_eq!(applied.len(), 2, "{applied:?}");
         for (time, expected) in applied.iter().zip([0.4, 0.6]) {

@@ -16,14 +16,14 @@ fi
 step "cargo fmt --check"
 cargo fmt --all --check
 
-step "cargo clippy --all-targets -- -D warnings"
-cargo clippy --all-targets --quiet -- -D warnings
+step "cargo clippy --workspace --all-targets -- -D warnings"
+cargo clippy --workspace --all-targets --quiet -- -D warnings
 
 step "cargo fmu (build and package the FMUs, run each once)"
 cargo fmu
 
 step "cargo test (includes the bounded state-machine fuzzer, tests/fuzz_state_machine.rs)"
-cargo test --quiet
+cargo test --workspace --quiet
 cat target/tmp/fuzz-*.txt
 
 step "memory check: valgrind and AddressSanitizer (tests/memory_check.sh)"

@@ -1,17 +1,19 @@
 //! FMI 2.0 Co-Simulation FMUs of a semi-active MR-damper suspension.
 //!
-//! - [`physics`]: the paper's equations, plain Rust, no FMI.
-//! - [`models`]: each FMU's model, built on the physics.
-//! - [`fmi`]: the FMI runtime and the exported C API (all `unsafe` is in `fmi::ffi`).
-//! - [`packaging`]: writes the `.fmu` archives.
+//! - [`physics`]: the paper's equations, plain Rust, no FMI (docs/MODEL.md).
+//! - [`solver`]: the stiff integrator with switch location; knows no model.
+//! - [`models`]: each FMU's model, built on the physics; the registry of them
+//!   is generated from `modelDescription/` and exported through `fmu_runtime`.
+#![deny(unsafe_code)]
 
-pub mod fmi;
 pub mod models;
-pub mod packaging;
 pub mod physics;
 pub mod solver;
 
-/// Where build.rs wrote the C header of the exported FMI 2.0 API (cbindgen),
-/// for the C header test in tests/c_header.rs.
+pub use fmu_runtime as fmi;
+pub use fmu_runtime::packaging;
+
+/// Where the runtime's build script wrote the C header of the exported FMI 2.0
+/// API (cbindgen), for the C header test in tests/c_header.rs.
 #[doc(hidden)]
-pub const FMI2_HEADER_PATH: &str = env!("MR_SUSPENSION_FMI2_HEADER");
+pub const FMI2_HEADER_PATH: &str = fmu_runtime::FMI2_HEADER_PATH;

@@ -26,7 +26,7 @@ mkdir -p "$out"
 cargo build --release --lib --quiet
 lib=target/release/libmr_suspension.so
 # The header and the model descriptions the build script wrote with it.
-header=$(ls -t target/release/build/mr-suspension-fmu-*/out/mr_suspension_fmi2.h | head -n 1)
+header=$(ls -t target/release/build/fmu-runtime-*/out/fmu_runtime_fmi2.h | head -n 1)
 gen=$(dirname "$header")
 guid() { sed -n 's/.*<fmiModelDescription[^>]* guid="\([^"]*\)".*/\1/p' "$gen/$1.xml"; }
 damper=$(guid MRDamper)

@@ -158,9 +158,12 @@ fn indices(text: Option<&str>) -> Vec<usize> {
 }
 
 fn namespace() -> uuid::Uuid {
-    let build = include_str!("../build.rs");
+    let build = include_str!("../crates/fmu-runtime/src/codegen/mod.rs");
     let key = "GUID_NAMESPACE: uuid::Uuid = uuid::Uuid::from_u128(0x";
-    let start = build.find(key).expect("the GUID namespace in build.rs") + key.len();
+    let start = build
+        .find(key)
+        .expect("the GUID namespace in the code generator")
+        + key.len();
     let end = start + build[start..].find(')').unwrap();
     let hex: String = build[start..end].chars().filter(|c| *c != '_').collect();
     uuid::Uuid::from_u128(u128::from_str_radix(&hex, 16).unwrap())
@@ -378,7 +381,25 @@ fn the_generated_check_finds_every_non_finite_calculated_real() {
 fn declared_dependencies() -> Vec<(String, Vec<String>)> {
     let text = include_str!("../modelDescription/MRDamper.toml");
     let table: toml::Table = text.parse().unwrap();
-    let variables = table["variables"].as_array().unwrap();
+    // Entries `include = "<group file>"` stand for the group's variables, in place.
+    let variables: Vec<toml::Value> = table["variables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(
+            |entry| match entry.get("include").and_then(|p| p.as_str()) {
+                None => vec![entry.clone()],
+                Some(path) => {
+                    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                        .join("modelDescription")
+                        .join(path);
+                    let group: toml::Table =
+                        std::fs::read_to_string(&file).unwrap().parse().unwrap();
+                    group["variables"].as_array().unwrap().clone()
+                }
+            },
+        )
+        .collect();
     let names: Vec<&str> = variables
         .iter()
         .map(|v| v["name"].as_str().unwrap())

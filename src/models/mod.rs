@@ -1,5 +1,6 @@
-//! The FMUs this binary implements. Each model is one file here plus its
-//! declaration in `modelDescription/`; instantiation picks the model by GUID.
+//! The FMUs this library exports. Each model is one file here plus its
+//! declaration in `modelDescription/`; the generated `models.rs` declares the
+//! files' modules and the registry `MODELS`, which instantiation searches by GUID.
 
 /// The damper parameters of eqs. 1-5 from a model's variables: both FMUs
 /// declare them with the same names, and `hysteresis = false` is the mean
@@ -28,36 +29,9 @@ macro_rules! damper_parameters {
     }};
 }
 
-pub mod mr_damper;
-pub mod quarter_car;
+include!(concat!(env!("OUT_DIR"), "/models.rs"));
 
-use crate::fmi::instance::{Api, Instance, LogSink};
-use crate::fmi::model::{Model, ModelInfo};
-use crate::fmi::variables::VariableInfo;
-
-pub struct Registered {
-    pub info: ModelInfo,
-    pub variables: &'static [VariableInfo],
-    pub new_instance: fn(&str, bool, LogSink) -> Box<dyn Api>,
-}
-
-fn new_instance<M: Model + Clone>(name: &str, logging_on: bool, sink: LogSink) -> Box<dyn Api> {
-    Box::new(Instance::<M>::new(name, logging_on, sink))
-}
-
-pub const MODELS: &[Registered] = &[
-    Registered {
-        info: mr_damper::MrDamper::INFO,
-        variables: &mr_damper::VARIABLES,
-        new_instance: new_instance::<mr_damper::MrDamper>,
-    },
-    Registered {
-        info: quarter_car::QuarterCarModel::INFO,
-        variables: &quarter_car::VARIABLES,
-        new_instance: new_instance::<quarter_car::QuarterCarModel>,
-    },
-];
-
-pub fn find(guid: &str) -> Option<&'static Registered> {
-    MODELS.iter().find(|m| m.info.guid == guid)
+/// The registered model whose GUID is `guid`.
+pub fn find(guid: &str) -> Option<&'static fmu_runtime::Registered> {
+    fmu_runtime::registry::find(MODELS, guid)
 }

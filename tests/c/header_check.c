@@ -1,5 +1,5 @@
 /*
- * Checks the generated header (mr_suspension_fmi2.h) and the exported library
+ * Checks the generated header (fmu_runtime_fmi2.h) and the exported library
  * against the FMI 2.0 function signatures, from C.
  *
  * 1. At compile time: the platform types of the header are those of FMI 2.0
@@ -20,7 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mr_suspension_fmi2.h"
+#include "fmu_runtime_fmi2.h"
 
 /* ---- the platform types -------------------------------------------------- */
 

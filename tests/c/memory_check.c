@@ -25,7 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mr_suspension_fmi2.h"
+#include "fmu_runtime_fmi2.h"
 
 static long messages = 0;
 static long calls = 0;

@@ -1,7 +1,7 @@
 //! Writes an `.fmu`: a zip with modelDescription.xml, the shared library under
 //! binaries/linux64/<modelIdentifier>.so and documentation/index.html.
 
-use crate::fmi::model::ModelInfo;
+use crate::model::ModelInfo;
 use std::fs::File;
 use std::io::Write;
 use std::path::Path;

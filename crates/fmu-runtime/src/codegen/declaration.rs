@@ -1,6 +1,6 @@
-//! The TOML form of a model's interface declaration (`modelDescription/*.toml`)
-//! and the checks that make it a legal FMI 2.0 interface before anything is
-//! generated from it.
+//! The TOML form of a model's interface declaration, the shared variable
+//! groups it may include, and the checks that make it a legal FMI 2.0
+//! interface before anything is generated from it.
 
 use serde::Deserialize;
 use std::collections::{BTreeMap, HashSet};
@@ -10,11 +10,43 @@ use std::collections::{BTreeMap, HashSet};
 pub struct Declaration {
     pub model_name: String,
     pub model_identifier: String,
+    /// The module of the model file (`<models>/<rust_module>.rs`).
     pub rust_module: String,
+    /// The type in that module that implements `Model`.
+    pub model_type: String,
     pub description: String,
     pub capabilities: Capabilities,
     pub default_experiment: DefaultExperiment,
+    /// The variables in declaration order, and groups included in place.
+    #[serde(rename = "variables")]
+    pub entries: Vec<toml::Table>,
+    /// `entries` with every included group expanded in place (see [`load`]).
+    #[serde(skip)]
     pub variables: Vec<Variable>,
+    /// The groups included, in order.
+    #[serde(skip)]
+    pub groups: Vec<Group>,
+}
+
+/// A file of variables that several declarations share (`include = "..."`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupFile {
+    pub group: Group,
+    pub variables: Vec<Variable>,
+}
+
+/// A shared set of parameters and the Rust value they make: the generated
+/// `Variables` gets a method `method` that returns `rust_type` built from them.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct Group {
+    /// Path of the Rust type, as the model crate names it.
+    pub rust_type: String,
+    /// Name of the generated method.
+    pub method: String,
+    /// Field of `rust_type` -> name of the variable that fills it.
+    pub fields: BTreeMap<String, String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -152,6 +184,53 @@ impl Variable {
     }
 }
 
+/// Reads the declaration at `path` and expands its included groups.
+pub fn load(path: &std::path::Path) -> Result<Declaration, String> {
+    let read = |p: &std::path::Path| {
+        std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))
+    };
+    let mut decl: Declaration =
+        toml::from_str(&read(path)?).map_err(|e| format!("{}: {e}", path.display()))?;
+    let dir = path.parent().unwrap_or(std::path::Path::new("."));
+    for (n, entry) in std::mem::take(&mut decl.entries).into_iter().enumerate() {
+        match entry.get("include") {
+            None => {
+                let name = entry.get("name").map(|v| v.to_string()).unwrap_or_default();
+                let variable: Variable = entry
+                    .try_into()
+                    .map_err(|e| format!("{}: variable {} {name}: {e}", path.display(), n + 1))?;
+                decl.variables.push(variable);
+            }
+            Some(include) => {
+                let Some(include) = include.as_str().filter(|_| entry.len() == 1) else {
+                    return Err(format!(
+                        "{}: entry {}: an include entry holds only include = \"<file>\"",
+                        path.display(),
+                        n + 1
+                    ));
+                };
+                let file = dir.join(include);
+                let group: GroupFile = toml::from_str(&read(&file)?)
+                    .map_err(|e| format!("{}: {e}", file.display()))?;
+                for (field, name) in &group.group.fields {
+                    let found = group.variables.iter().find(|v| &v.name == name);
+                    if !found.is_some_and(|v| {
+                        v.kind == VariableType::Real && v.causality == Causality::Parameter
+                    }) {
+                        return Err(format!(
+                            "{}: field {field} names {name}, which is not a Real parameter of the group",
+                            file.display()
+                        ));
+                    }
+                }
+                decl.variables.extend(group.variables);
+                decl.groups.push(group.group);
+            }
+        }
+    }
+    Ok(decl)
+}
+
 const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
 
 fn is_rust_identifier(name: &str) -> bool {
@@ -163,8 +242,11 @@ fn is_rust_identifier(name: &str) -> bool {
 /// Rejects a declaration that would give an illegal or ambiguous FMU, with a
 /// message that names the variable.
 pub fn check(decl: &Declaration, units: &UnitTable) -> Result<(), String> {
-    if !is_rust_identifier(&decl.model_identifier) || !is_rust_identifier(&decl.rust_module) {
-        return Err("model_identifier and rust_module must be identifiers".into());
+    if ![&decl.model_identifier, &decl.rust_module, &decl.model_type]
+        .iter()
+        .all(|name| is_rust_identifier(name))
+    {
+        return Err("model_identifier, rust_module and model_type must be identifiers".into());
     }
     for unit in &units.units {
         if let Some(bad) = unit.base.keys().find(|k| !BASE_UNITS.contains(&k.as_str())) {

@@ -1,11 +1,20 @@
-//! The exported FMI 2.0 Co-Simulation C API. This file holds every `unsafe`
-//! block of the crate: it turns raw C arguments into Rust values (refusing
-//! NULL, misaligned or foreign pointers), catches every panic, and forwards to
-//! the instance (`instance.rs`), which owns all of FMI's rules.
+//! The exported FMI 2.0 Co-Simulation C API, and every `unsafe` block of an
+//! FMU built with fmu-runtime: it turns raw C arguments into Rust values
+//! (refusing NULL, misaligned or foreign pointers), catches every panic, and
+//! forwards to the instance (`fmu_runtime::instance`), which owns all of FMI's
+//! rules.
+//!
+//! fmu-runtime does not compile this file itself. The registry that
+//! `fmu_runtime::codegen` generates for a model crate includes it as a child
+//! module of the module that defines `MODELS`, so the exported functions find
+//! that crate's models as `super::MODELS` and the runtime depends on no model.
 #![allow(non_snake_case, non_upper_case_globals)]
+#![allow(unsafe_code)]
 
-use super::instance::{Api, Call, LogSink, Status, StatusKind, StatusValue, resource_directory};
-use super::types::*;
+use ::fmu_runtime::instance::{Api, Call, LogSink, Status, StatusKind, StatusValue};
+use ::fmu_runtime::registry::find;
+use ::fmu_runtime::types::*;
+use ::fmu_runtime::uri::resource_directory;
 use std::any::Any;
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -245,9 +254,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         };
         // SAFETY: fmuResourceLocation is NULL or NUL-terminated (FMI contract).
         let resources = unsafe { text(fmuResourceLocation) };
-        let model = crate::models::find(&guid);
-        let Some(model) = model else {
-            let known: Vec<String> = crate::models::MODELS
+        let models = super::MODELS;
+        let Some(model) = find(models, &guid) else {
+            let known: Vec<String> = models
                 .iter()
                 .map(|m| format!("{} {}", m.info.model_identifier, m.info.guid))
                 .collect();

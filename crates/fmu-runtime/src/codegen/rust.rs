@@ -4,7 +4,7 @@
 //! returns (with its non-finite check), value-reference constants, the GUID
 //! and the XML.
 
-use crate::declaration::{Causality, Declaration, Initial, Start, Variability, VariableType};
+use super::declaration::{Causality, Declaration, Initial, Start, Variability, VariableType};
 use std::fmt::Write;
 
 fn kind(k: VariableType) -> &'static str {
@@ -33,7 +33,7 @@ fn float(x: f64) -> String {
     }
 }
 
-fn start_value(v: &crate::declaration::Variable) -> String {
+fn start_value(v: &super::declaration::Variable) -> String {
     match (&v.start, v.kind) {
         (Some(Start::Real(x)), _) => float(*x),
         (Some(Start::Integer(n)), _) => format!("{n}_i32"),
@@ -46,7 +46,7 @@ fn start_value(v: &crate::declaration::Variable) -> String {
 
 /// Value references of the Real inputs an output depends on directly (the
 /// declaration checks that `depends_on` names inputs only).
-fn depends_on(decl: &Declaration, v: &crate::declaration::Variable) -> String {
+fn depends_on(decl: &Declaration, v: &super::declaration::Variable) -> String {
     let references: Vec<String> = v
         .depends_on
         .iter()
@@ -77,7 +77,7 @@ fn field_struct<'a>(
     doc: &[&str],
     derive: &str,
     name: &str,
-    fields: impl Iterator<Item = &'a crate::declaration::Variable>,
+    fields: impl Iterator<Item = &'a super::declaration::Variable>,
 ) {
     for line in doc {
         writeln!(s, "/// {line}").unwrap();
@@ -95,7 +95,7 @@ fn field_struct<'a>(
 /// The struct of the calculated variables that `Model::calculate` returns,
 /// and its check for non-finite Reals.
 fn calculated_struct(s: &mut String, decl: &Declaration) {
-    let calculated: Vec<(usize, &crate::declaration::Variable)> = decl
+    let calculated: Vec<(usize, &super::declaration::Variable)> = decl
         .variables
         .iter()
         .enumerate()
@@ -113,7 +113,7 @@ fn calculated_struct(s: &mut String, decl: &Declaration) {
         calculated.iter().map(|(_, v)| *v),
     );
     writeln!(s).unwrap();
-    let reals: Vec<&(usize, &crate::declaration::Variable)> = calculated
+    let reals: Vec<&(usize, &super::declaration::Variable)> = calculated
         .iter()
         .filter(|(_, v)| v.kind == VariableType::Real)
         .collect();
@@ -143,6 +143,34 @@ fn calculated_struct(s: &mut String, decl: &Declaration) {
     writeln!(s).unwrap();
 }
 
+/// One method per included group, building its Rust value from the variables.
+fn group_methods(s: &mut String, decl: &Declaration) {
+    for group in &decl.groups {
+        writeln!(s, "impl Variables {{").unwrap();
+        writeln!(
+            s,
+            "    /// `{}` from the group's parameters.",
+            group.rust_type
+        )
+        .unwrap();
+        writeln!(s, "    #[inline]").unwrap();
+        writeln!(
+            s,
+            "    pub fn {}(&self) -> {} {{",
+            group.method, group.rust_type
+        )
+        .unwrap();
+        writeln!(s, "        {} {{", group.rust_type).unwrap();
+        for (field, name) in &group.fields {
+            writeln!(s, "            {field}: self.{name},").unwrap();
+        }
+        writeln!(s, "        }}").unwrap();
+        writeln!(s, "    }}").unwrap();
+        writeln!(s, "}}").unwrap();
+        writeln!(s).unwrap();
+    }
+}
+
 pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &str) -> String {
     let mut s = String::new();
     let vars = &decl.variables;
@@ -152,7 +180,8 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         decl.model_name
     )
     .unwrap();
-    writeln!(s, "use crate::fmi::variables::*;").unwrap();
+    writeln!(s, "use ::fmu_runtime::model::ModelInfo;").unwrap();
+    writeln!(s, "use ::fmu_runtime::variables::*;").unwrap();
     writeln!(s).unwrap();
     writeln!(s, "pub const GUID: &str = {guid:?};").unwrap();
     writeln!(
@@ -172,6 +201,18 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         caps.can_interpolate_inputs,
         caps.max_output_derivative_order,
         caps.provides_directional_derivative
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "/// The model's identity and files, for its `Model::INFO`."
+    )
+    .unwrap();
+    writeln!(s, "#[allow(dead_code)]").unwrap();
+    writeln!(
+        s,
+        "pub const INFO: ModelInfo = ModelInfo {{ model_identifier: {:?}, guid: GUID, model_description_xml: MODEL_DESCRIPTION_XML, documentation_html: DOCUMENTATION_HTML, capabilities: CAPABILITIES }};",
+        decl.model_identifier
     )
     .unwrap();
     writeln!(s).unwrap();
@@ -268,6 +309,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(s).unwrap();
 
     calculated_struct(&mut s, decl);
+    group_methods(&mut s, decl);
 
     writeln!(s, "impl VariableStore for Variables {{").unwrap();
     writeln!(s, "    const TABLE: &'static [VariableInfo] = &VARIABLES;").unwrap();
@@ -295,7 +337,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         (VariableType::Integer, "integer", "i32"),
         (VariableType::Boolean, "boolean", "bool"),
     ] {
-        let of_kind: Vec<(usize, &crate::declaration::Variable)> = vars
+        let of_kind: Vec<(usize, &super::declaration::Variable)> = vars
             .iter()
             .enumerate()
             .filter(|(_, v)| v.kind == k)

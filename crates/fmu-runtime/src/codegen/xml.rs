@@ -2,7 +2,7 @@
 //! FMI 2.0 schema (fmi2ModelDescription.xsd), with every ModelStructure list
 //! complete. fmpy's `validate_fmu` is the gate the tests apply to the result.
 
-use crate::declaration::{
+use super::declaration::{
     Causality, Declaration, Initial, Start, UnitTable, Variability, VariableType,
 };
 use crate::log_categories::LOG_CATEGORIES;

@@ -5,6 +5,7 @@
 
 mod lu;
 pub mod rodas4;
+mod tableau;
 
 use nalgebra::{SMatrix, SVector};
 

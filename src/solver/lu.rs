@@ -120,8 +120,8 @@ impl<const N: usize> Lu<N> {
 
 /// The solver of a Rosenbrock step's `W = d I - J` (`d = 1/(h gamma)`) for a
 /// state of (position, rate) pairs, `y = [p_0, r_0, p_1, r_1, ...]` with
-/// `p_k' = r_k`, as a mechanical system's (and the quarter car's: `x_s, v_s`,
-/// `x_u, v_u`, `v_m` and its rate): where every even row of `J` is that unit
+/// `p_k' = r_k`, as a mechanical system's (positions and their velocities, or
+/// a stiff component and its rate): where every even row of `J` is that unit
 /// row, `d x_2k - x_2k+1 = b_2k` gives `x_2k = (b_2k + x_2k+1) / d`, and the
 /// rates solve a system of half the size with `W[2p+1][2k] / d` added to its
 /// entry `(p, k)`. Each elimination changes one entry by at most `1/d` times
@@ -231,7 +231,7 @@ mod tests {
         assert!((solved - x).norm() < 1e-14, "{solved}");
     }
 
-    /// A quarter-car-like J: rows 0, 2, 4 are e_1, e_3, e_5.
+    /// A mechanical system's J: rows 0, 2, 4 are e_1, e_3, e_5.
     fn kinematic_jacobian(stiff: f64) -> [[f64; 6]; 6] {
         let mut j = [[0.0; 6]; 6];
         j[0][1] = 1.0;

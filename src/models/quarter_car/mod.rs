@@ -1,0 +1,233 @@
+//! QuarterCar.fmu: the controlled quarter car of eq. 7 with the MR damper,
+//! integrated inside fmi2DoStep by the RODAS4 solver with located switches, so
+//! that the answer does not depend on the importer's communication step.
+//!
+//! This file holds the model's state and its `Model` implementation; the car
+//! built from the variables, the road inputs between communication points, the
+//! recording along a step, the energy ledger, the outputs' derivatives and the
+//! saved state each have a file of their own.
+
+mod car;
+mod derivatives;
+mod energy;
+mod inputs;
+mod recorder;
+mod snapshot;
+
+use crate::fmi::model::{Events, Model, ModelInfo};
+use crate::fmi::state::{StateError, StateReader, StateWriter};
+use crate::physics::mr_damper::Branch;
+use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
+use crate::solver::{Integrator, Tolerances, advance};
+use car::{build_car, check_parameters, initial};
+use energy::{EnergyLedger, mechanical_energy};
+use inputs::RoadInputs;
+use recorder::{EndPoint, Recorder};
+
+mod declaration {
+    include!(concat!(env!("OUT_DIR"), "/quarter_car_declaration.rs"));
+}
+pub use declaration::{
+    Calculated, DOCUMENTATION_HTML, GUID, MODEL_DESCRIPTION_XML, VARIABLES, Variables, vr,
+};
+
+/// Magnitudes below which the solver measures errors absolutely:
+/// displacements, velocities, peak velocity and its rate.
+const NOMINAL: [f64; STATES] = [0.01, 0.1, 0.01, 0.1, 0.1, 1.0];
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct QuarterCarModel {
+    /// `None` until initialization ends; the state then comes from the parameters.
+    state: Option<(State, Mode)>,
+    integrator: Integrator,
+    energy: EnergyLedger,
+    /// Extremes of the sprung acceleration over the last communication step.
+    step_extremes: Option<(f64, f64)>,
+    /// The road inputs' supplied derivatives and last velocity.
+    inputs: RoadInputs,
+    /// The car of the (fixed) parameters, from initialization on; each use
+    /// sets the road it needs.
+    car: Option<QuarterCar>,
+    /// The last do_step's end point, for evaluating the outputs there.
+    end: Option<EndPoint>,
+}
+
+impl QuarterCarModel {
+    /// The quarter car with the road inputs as known at `time`. Parameters
+    /// are fixed after initialization, so the car is built once then.
+    fn car(&self, vars: &Variables, time: f64) -> QuarterCar {
+        let mut car = self.car.unwrap_or_else(|| build_car(vars));
+        car.road = self.inputs.road(vars, time);
+        car
+    }
+
+    fn current(&self, vars: &Variables) -> (State, Mode) {
+        self.state.unwrap_or_else(|| initial(vars))
+    }
+}
+
+impl Model for QuarterCarModel {
+    type Variables = Variables;
+    const INFO: ModelInfo = ModelInfo {
+        model_identifier: "QuarterCar",
+        guid: GUID,
+        model_description_xml: MODEL_DESCRIPTION_XML,
+        documentation_html: DOCUMENTATION_HTML,
+        capabilities: declaration::CAPABILITIES,
+    };
+
+    fn new() -> Self {
+        Self {
+            state: None,
+            integrator: Integrator::new(1e-4),
+            energy: EnergyLedger::default(),
+            step_extremes: None,
+            inputs: RoadInputs::default(),
+            car: None,
+            end: None,
+        }
+    }
+
+    fn exit_initialization(&mut self, vars: &Variables, _time: f64) -> Result<(), String> {
+        check_parameters(vars)?;
+        self.state = Some(initial(vars));
+        self.car = Some(build_car(vars));
+        Ok(())
+    }
+
+    fn calculate(&self, vars: &Variables, time: f64) -> Result<Calculated, String> {
+        let (y, mode) = self.current(vars);
+        let q = self.car(vars, time);
+        let road = q.road.at(time);
+        // The right-hand side depends on the road only through (x_i, v_i): where
+        // the point and those are the solver's last, its derivative is reused.
+        let e = match &self.end {
+            Some(end)
+                if end.t == time
+                    && end.y == y
+                    && end.mode == mode
+                    && end.road == (road.0, road.1) =>
+            {
+                q.evaluate_with_rate(&mode, time, &y, &end.dydt, road)
+            }
+            _ => q.evaluate(&mode, time, &y),
+        };
+        let (lo, hi) = self
+            .step_extremes
+            .unwrap_or((e.sprung_acceleration, e.sprung_acceleration));
+        Ok(Calculated {
+            x_s: y[index::X_S],
+            x_u: y[index::X_U],
+            v_s: y[index::V_S],
+            v_u: y[index::V_U],
+            a_s: e.sprung_acceleration,
+            a_u: e.unsprung_acceleration,
+            f: e.damper_force,
+            i: e.current,
+            v_m: y[index::PEAK_VELOCITY],
+            x_rel: y[index::X_U] - y[index::X_S],
+            v_rel: y[index::V_U] - y[index::V_S],
+            f_tire: e.tire_force,
+            x_road: e.road.0,
+            a_s_max: hi,
+            a_s_min: lo,
+            v_m_raw: e.raw_peak_velocity,
+            work_road: self.energy.road,
+            dissipated_damper: self.energy.damper,
+            dissipated_tire: self.energy.tire,
+            energy: mechanical_energy(&q, e.road.0, &y),
+            control_state: e.control_state as i32,
+            branch: if mode.branch() == Branch::Accelerating {
+                1
+            } else {
+                -1
+            },
+            internal_steps: self.integrator.statistics.steps.min(i32::MAX as u64) as i32,
+            events: self.integrator.statistics.events.min(i32::MAX as u64) as i32,
+        })
+    }
+
+    fn do_step(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        h: f64,
+        events: &mut Events,
+    ) -> Result<(), String> {
+        let (mut y, mut mode) = self.current(vars);
+        let road = self.inputs.road(vars, time);
+        // Built again after a restored state (the parameters are final again);
+        // the road is set in place rather than on a copy of the car.
+        let q = self.car.get_or_insert_with(|| build_car(vars));
+        q.road = road;
+        let q = &*q;
+        let tolerances = Tolerances {
+            relative: vars.tolerance,
+            nominal: State::from(NOMINAL),
+            max_step: vars.max_internal_step,
+        };
+        let mut t = time;
+        let mut recorder = Recorder {
+            car: q,
+            energy: self.energy,
+            extremes: (f64::INFINITY, f64::NEG_INFINITY),
+            mode,
+            events,
+            last: None,
+        };
+        advance(
+            q,
+            &mut mode,
+            &mut t,
+            &mut y,
+            time + h,
+            &tolerances,
+            &mut self.integrator,
+            &mut recorder,
+        )
+        .map_err(|e| e.to_string())?;
+        self.state = Some((y, mode));
+        self.end = recorder
+            .last
+            .filter(|end| end.t == t && end.y == y && end.mode == mode);
+        self.energy = recorder.energy;
+        self.step_extremes = Some(recorder.extremes);
+        self.inputs.step_taken(vars, time);
+        Ok(())
+    }
+
+    fn output_partials(
+        &self,
+        vars: &Variables,
+        time: f64,
+        pairs: &[(usize, usize)],
+    ) -> Result<Vec<f64>, String> {
+        self.road_partials(vars, time, pairs)
+    }
+
+    fn output_derivatives(
+        &self,
+        vars: &Variables,
+        time: f64,
+        outputs: &[usize],
+    ) -> Result<Vec<f64>, String> {
+        self.time_derivatives(vars, time, outputs)
+    }
+
+    fn set_input_derivative(&mut self, index: usize, value: f64) -> Result<(), String> {
+        match VARIABLES[index].value_reference {
+            vr::X_R => self.inputs.rates[0] = Some(value),
+            vr::V_R => self.inputs.rates[1] = Some(value),
+            _ => return Err(format!("{} takes no derivative", VARIABLES[index].name)),
+        }
+        Ok(())
+    }
+
+    fn save(&self, out: &mut StateWriter) {
+        self.write_snapshot(out);
+    }
+
+    fn restore(&mut self, input: &mut StateReader) -> Result<(), StateError> {
+        self.read_snapshot(input)
+    }
+}

@@ -1,0 +1,59 @@
+//! What a step records along the solver's trajectory: the energy ledger, the
+//! extremes of the sprung acceleration, the mode switches and the last point.
+
+use super::energy::{EnergyLedger, powers};
+use crate::fmi::model::Events;
+use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
+use crate::solver::Observer;
+
+/// What do_step records along the solver's trajectory.
+pub(super) struct Recorder<'a> {
+    pub(super) car: &'a QuarterCar,
+    pub(super) energy: EnergyLedger,
+    pub(super) extremes: (f64, f64),
+    pub(super) mode: Mode,
+    pub(super) events: &'a mut Events,
+    pub(super) last: Option<EndPoint>,
+}
+
+/// The solver's last point of a step with its right-hand side and the road
+/// there: the outputs at the new communication point are evaluated from it
+/// when nothing they depend on has changed since (see `calculate`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct EndPoint {
+    pub(super) t: f64,
+    pub(super) y: State,
+    pub(super) mode: Mode,
+    pub(super) dydt: State,
+    /// `(x_i, v_i)` of the road the solver used at `t`.
+    pub(super) road: (f64, f64),
+}
+
+impl Observer<STATES, Mode> for Recorder<'_> {
+    fn point(&mut self, t: f64, y: &State, dydt: &State, mode: &Mode) {
+        let a_s = dydt[index::V_S];
+        self.extremes = (self.extremes.0.min(a_s), self.extremes.1.max(a_s));
+        let (x_i, v_i, _) = self.car.road.at(t);
+        self.energy.add(t, powers(self.car, v_i, y, dydt));
+        self.last = Some(EndPoint {
+            t,
+            y: *y,
+            mode: *mode,
+            dydt: *dydt,
+            road: (x_i, v_i),
+        });
+        if *mode != self.mode {
+            let before = self.mode;
+            self.events
+                .record(|| format!("t = {t:.6} s: {before:?} -> {mode:?}"));
+            self.mode = *mode;
+        }
+    }
+    fn midpoint(&mut self, t: f64, y: &State, dydt: &State, _: &Mode) {
+        let (_, v_i, _) = self.car.road.at(t);
+        self.energy.midpoint = Some(powers(self.car, v_i, y, dydt));
+    }
+    fn wants_midpoints(&self) -> bool {
+        true
+    }
+}

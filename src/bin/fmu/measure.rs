@@ -57,9 +57,7 @@ pub fn peak_to_peak_solver(rows: &[Sample], window: Window) -> f64 {
 
 /// Peak-to-peak of `value` at the communication points only.
 pub fn peak_to_peak_samples(rows: &[Sample], window: Window, value: fn(&Sample) -> f64) -> f64 {
-    let part = window.rows(rows);
-    let hi = part.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
-    let lo = part.iter().map(value).fold(f64::INFINITY, f64::min);
+    let (lo, hi) = range(window.rows(rows).iter().map(value));
     hi - lo
 }
 
@@ -88,4 +86,16 @@ pub fn switches(rows: &[Sample], window: Window) -> i32 {
 /// |a - b| / |b|.
 pub fn relative_change(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
+}
+
+/// a / b - 1: how much `a` is above (positive) or below `b`, relative to it.
+pub fn signed_change(a: f64, b: f64) -> f64 {
+    a / b - 1.0
+}
+
+/// The smallest and the largest of `values`.
+pub fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    })
 }

@@ -1,25 +1,52 @@
-//! Fig. 9: sprung-mass acceleration transmissibility of the quarter car, swept
-//! over the road frequency in parallel (one FMU instance per run).
+//! Fig. 9 experiment: QuarterCar.fmu on its built-in sine road, swept over the
+//! road frequency under three controllers and two amplitudes in parallel (one
+//! FMU instance per run), and the transmissibility each run measures.
 
-use crate::measure::{Window, harmonic, mean, peak_to_peak_solver, relative_change, switches};
-use crate::plot::{Panel, Series, color, plot};
-use crate::run::{QuarterCarRun, Unpacked, quarter_car_run};
-use mr_suspension::models::quarter_car::vr;
-use plotters::prelude::{BLACK, SeriesLabelPosition};
+use crate::measure::{
+    Window, harmonic, mean, peak_to_peak_solver, range, relative_change, switches,
+};
+use crate::run::{QuarterCarRun, Sample, Unpacked, quarter_car_run};
+use mr_suspension::models::quarter_car::{Variables, vr};
 use rayon::prelude::*;
 use std::f64::consts::PI;
-use std::fmt::Write as _;
-use std::path::Path;
+use std::sync::LazyLock;
 use std::time::Instant;
 
+/// Communication step of the quarter-car runs.
+pub const STEP: f64 = 1e-3;
+/// Values of QuarterCar.fmu's `control` parameter.
+pub const CONTROL_PASSIVE: i32 = 0;
+pub const CONTROL_SKYHOOK: i32 = 1;
+
 pub struct Controller {
-    pub name: &'static str,
+    pub name: String,
     pub control: i32,
     pub i_passive: f64,
     pub k_sky: f64,
 }
 
 impl Controller {
+    /// A constant coil current; the skyhook gain, unused, stays as declared.
+    fn passive(i_passive: f64) -> Self {
+        Self {
+            name: format!("passive {i_passive} A"),
+            control: CONTROL_PASSIVE,
+            i_passive,
+            k_sky: Variables::default().k_sky,
+        }
+    }
+
+    /// Eq. 8 with the declared gain; the passive current, unused, stays as declared.
+    fn skyhook() -> Self {
+        let declared = Variables::default();
+        Self {
+            name: format!("skyhook k = {}", declared.k_sky),
+            control: CONTROL_SKYHOOK,
+            i_passive: declared.i_passive,
+            k_sky: declared.k_sky,
+        }
+    }
+
     /// QuarterCar.fmu under this controller on the built-in sine, 1 ms steps.
     fn run(
         &self,
@@ -44,62 +71,65 @@ impl Controller {
     }
 }
 
-pub const CONTROLLERS: [Controller; 3] = [
-    Controller {
-        name: "passive 0.2 A",
-        control: 0,
-        i_passive: 0.2,
-        k_sky: 7.0,
-    },
-    Controller {
-        name: "passive 0.5 A",
-        control: 0,
-        i_passive: 0.5,
-        k_sky: 7.0,
-    },
-    Controller {
-        name: "skyhook k = 7",
-        control: 1,
-        i_passive: 0.5,
-        k_sky: 7.0,
-    },
-];
+/// The paper's lower passive current. Its higher one and its skyhook gain are
+/// the FMU's declared `i_passive` and `k_sky`.
+const LOW_CURRENT: f64 = 0.2;
+
+/// Indices into `CONTROLLERS`.
+pub const PASSIVE_LOW: usize = 0;
+pub const PASSIVE_HIGH: usize = 1;
+pub const SKYHOOK: usize = 2;
+
+pub static CONTROLLERS: LazyLock<[Controller; 3]> = LazyLock::new(|| {
+    [
+        Controller::passive(LOW_CURRENT),
+        Controller::passive(Variables::default().i_passive),
+        Controller::skyhook(),
+    ]
+});
 
 /// Road amplitudes A of x_i = A sin(2 pi f t).
 pub const AMPLITUDES: [f64; 2] = [0.0125, 0.025];
-/// Communication step.
-pub const STEP: f64 = 1e-3;
+
+/// Every curve of the sweep, as (controller index, amplitude), in the order
+/// the tables list them.
+pub fn curves() -> impl Iterator<Item = (usize, f64)> {
+    (0..CONTROLLERS.len()).flat_map(|c| AMPLITUDES.into_iter().map(move |a| (c, a)))
+}
+
 /// Two measurement windows whose measures differ by more than this are flagged.
 pub const STEADY_TOLERANCE: f64 = 0.03;
-/// Frequencies at which the paper places the resonances.
+/// Frequencies at which the paper places the resonances; the sweep includes them.
 pub const SPRUNG_MODE: f64 = 1.2;
 pub const UNSPRUNG_MODE: f64 = 10.5;
-/// The two modes are searched for below and above this frequency.
-pub const MODE_SPLIT: f64 = 4.0;
-/// "At resonance": within this factor of the paper's frequency.
-pub const REGION: f64 = 1.5;
 
-/// How long each run is: a transient, then two windows of whole cycles.
+/// The sweep's frequencies and how long each run is: a transient, then two
+/// windows of whole cycles.
 #[derive(Clone, Copy, Debug)]
 pub struct Plan {
+    /// The lowest and the highest frequency of the log-spaced grid.
+    pub lowest: f64,
+    pub highest: f64,
+    pub log_frequencies: usize,
     /// Transient before the first window (at least; rounded up to whole cycles).
     pub settle: f64,
     /// Shortest window; a window has at least `min_cycles` cycles.
     pub min_window: f64,
     pub min_cycles: usize,
-    pub log_frequencies: usize,
 }
 
 pub const PLAN: Plan = Plan {
+    lowest: 0.5,
+    highest: 20.0,
+    log_frequencies: 60,
     settle: 10.0,
     min_window: 1.0,
     min_cycles: 2,
-    log_frequencies: 60,
 };
 
 impl Plan {
     pub fn frequencies(&self) -> Vec<f64> {
-        let (lo, hi) = (0.5f64, 20.0f64);
+        let (lo, hi) = (self.lowest, self.highest);
         let n = self.log_frequencies;
         let mut f: Vec<f64> = (0..n)
             .map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64))
@@ -119,6 +149,51 @@ impl Plan {
     }
     pub fn stop(&self, frequency: f64) -> f64 {
         self.start(frequency) + 2.0 * self.cycles(frequency) as f64 / frequency + 2.0 * STEP
+    }
+}
+
+/// What one window of a run measures.
+#[derive(Clone, Copy, Debug)]
+pub struct WindowMeasures {
+    /// Mean filtered peak velocity v_m (m/s).
+    pub v_m: f64,
+    /// Peak-to-peak sprung acceleration from the solver's extremes over
+    /// 2 A w^2, and its first harmonic over A w^2: the two transmissibilities.
+    pub p2p: f64,
+    pub h1: f64,
+}
+
+fn measure_window(rows: &[Sample], w: Window, amplitude: f64, frequency: f64) -> WindowMeasures {
+    // A w^2: the amplitude of the road's acceleration.
+    let road = amplitude * (2.0 * PI * frequency).powi(2);
+    WindowMeasures {
+        v_m: mean(rows, w, |r| r.v_m),
+        p2p: peak_to_peak_solver(rows, w) / (2.0 * road),
+        h1: harmonic(rows, w, frequency, |r| r.a_s) / road,
+    }
+}
+
+/// The two transmissibility measures of a point.
+#[derive(Clone, Copy, PartialEq)]
+pub enum Measure {
+    PeakToPeak,
+    FirstHarmonic,
+}
+
+pub const MEASURES: [Measure; 2] = [Measure::PeakToPeak, Measure::FirstHarmonic];
+
+impl Measure {
+    pub fn name(self) -> &'static str {
+        match self {
+            Measure::PeakToPeak => "peak-to-peak",
+            Measure::FirstHarmonic => "first harmonic",
+        }
+    }
+    pub fn value(self) -> fn(&Point) -> f64 {
+        match self {
+            Measure::PeakToPeak => Point::p2p_ratio,
+            Measure::FirstHarmonic => Point::h1_ratio,
+        }
     }
 }
 
@@ -190,6 +265,29 @@ impl Sweep {
                 && (p.frequency - frequency).abs() < 1e-9
         })
     }
+    /// A measure at a grid frequency; NaN if the sweep has no such point.
+    pub fn value_at(
+        &self,
+        controller: usize,
+        amplitude: f64,
+        measure: Measure,
+        frequency: f64,
+    ) -> f64 {
+        self.at(controller, amplitude, frequency)
+            .map_or(f64::NAN, |p| measure.value()(p))
+    }
+    /// The runs that were not steady, failed ones included, by controller,
+    /// amplitude and frequency.
+    pub fn unsteady(&self) -> Vec<&Point> {
+        let mut points: Vec<&Point> = self.points.iter().filter(|p| !p.steady()).collect();
+        points.sort_by(|a, b| {
+            a.controller
+                .cmp(&b.controller)
+                .then(a.amplitude.total_cmp(&b.amplitude))
+                .then(a.frequency.total_cmp(&b.frequency))
+        });
+        points
+    }
 }
 
 fn run_point(
@@ -221,13 +319,13 @@ fn run_point(
     let result = c.run(fmu, amplitude, frequency, stop);
     match result {
         Ok(run) => {
-            let road = amplitude * (2.0 * PI * frequency).powi(2);
             let first = Window::new(plan.start(frequency), cycles, frequency, STEP);
             let second = first.next(cycles, frequency, STEP);
             for (k, w) in [first, second].into_iter().enumerate() {
-                point.p2p[k] = peak_to_peak_solver(&run.rows, w) / (2.0 * road);
-                point.h1[k] = harmonic(&run.rows, w, frequency, |r| r.a_s) / road;
-                point.v_m[k] = mean(&run.rows, w, |r| r.v_m);
+                let m = measure_window(&run.rows, w, amplitude, frequency);
+                point.p2p[k] = m.p2p;
+                point.h1[k] = m.h1;
+                point.v_m[k] = m.v_m;
             }
             point.switches_per_cycle = switches(&run.rows, second) as f64 / cycles as f64;
             point.internal_steps = run.internal_steps;
@@ -242,11 +340,9 @@ fn run_point(
 pub fn sweep(fmu: &Unpacked, plan: Plan) -> Sweep {
     let frequencies = plan.frequencies();
     let mut jobs: Vec<(usize, f64, f64)> = Vec::new();
-    for controller in 0..CONTROLLERS.len() {
-        for amplitude in AMPLITUDES {
-            for &frequency in &frequencies {
-                jobs.push((controller, amplitude, frequency));
-            }
+    for (controller, amplitude) in curves() {
+        for &frequency in &frequencies {
+            jobs.push((controller, amplitude, frequency));
         }
     }
     // Longest runs first, so that the threads finish together.
@@ -275,38 +371,32 @@ pub struct LongRun {
     pub controller: usize,
     pub amplitude: f64,
     pub frequency: f64,
-    /// Per window: start time, mean v_m, peak-to-peak and first-harmonic ratios.
-    pub windows: Vec<(f64, f64, f64, f64)>,
+    /// Per window: its start time and its measures.
+    pub windows: Vec<(f64, WindowMeasures)>,
     pub error: Option<String>,
 }
 
 pub const LONG_STOP: f64 = 60.0;
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-        (lo.min(v), hi.max(v))
-    })
-}
-
 impl LongRun {
     pub fn v_m_range(&self) -> (f64, f64) {
-        range(self.windows.iter().map(|w| w.1))
+        range(self.windows.iter().map(|w| w.1.v_m))
     }
     pub fn p2p_range(&self) -> (f64, f64) {
-        range(self.windows.iter().map(|w| w.2))
+        range(self.windows.iter().map(|w| w.1.p2p))
     }
     pub fn h1_range(&self) -> (f64, f64) {
-        range(self.windows.iter().map(|w| w.3))
+        range(self.windows.iter().map(|w| w.1.h1))
     }
     /// Period of the slow oscillation of the window means of v_m, from its
     /// upward crossings of their average; None with fewer than two.
     pub fn slow_period(&self) -> Option<f64> {
         let n = self.windows.len() as f64;
-        let avg = self.windows.iter().map(|w| w.1).sum::<f64>() / n;
+        let avg = self.windows.iter().map(|w| w.1.v_m).sum::<f64>() / n;
         let ups: Vec<f64> = self
             .windows
             .windows(2)
-            .filter(|p| p[0].1 < avg && p[1].1 >= avg)
+            .filter(|p| p[0].1.v_m < avg && p[1].1.v_m >= avg)
             .map(|p| p[1].0)
             .collect();
         (ups.len() >= 2).then(|| (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64)
@@ -317,20 +407,18 @@ impl LongRun {
 /// `LONG_STOP` and measured over every window after the transient.
 pub fn long_runs(fmu: &Unpacked, sweep: &Sweep) -> Vec<LongRun> {
     let mut picks = Vec::new();
-    for c in 0..CONTROLLERS.len() {
-        for a in AMPLITUDES {
-            let worst = sweep
-                .curve(c, a)
-                .into_iter()
-                .filter(|p| p.error.is_none() && !p.steady())
-                .max_by(|x, y| {
-                    x.p2p_change()
-                        .max(x.h1_change())
-                        .total_cmp(&y.p2p_change().max(y.h1_change()))
-                });
-            if let Some(p) = worst {
-                picks.push((c, a, p.frequency));
-            }
+    for (c, a) in curves() {
+        let worst = sweep
+            .curve(c, a)
+            .into_iter()
+            .filter(|p| p.error.is_none() && !p.steady())
+            .max_by(|x, y| {
+                x.p2p_change()
+                    .max(x.h1_change())
+                    .total_cmp(&y.p2p_change().max(y.h1_change()))
+            });
+        if let Some(p) = worst {
+            picks.push((c, a, p.frequency));
         }
     }
     let plan = sweep.plan;
@@ -348,15 +436,12 @@ pub fn long_runs(fmu: &Unpacked, sweep: &Sweep) -> Vec<LongRun> {
             let run = c.run(fmu, amplitude, frequency, LONG_STOP);
             match run {
                 Ok(run) => {
-                    let road = amplitude * (2.0 * PI * frequency).powi(2);
                     let cycles = plan.cycles(frequency);
                     let mut w = Window::new(plan.start(frequency), cycles, frequency, STEP);
                     while w.end < run.rows.len() {
                         long.windows.push((
                             w.start as f64 * STEP,
-                            mean(&run.rows, w, |r| r.v_m),
-                            peak_to_peak_solver(&run.rows, w) / (2.0 * road),
-                            harmonic(&run.rows, w, frequency, |r| r.a_s) / road,
+                            measure_window(&run.rows, w, amplitude, frequency),
                         ));
                         w = w.next(cycles, frequency, STEP);
                     }
@@ -366,172 +451,4 @@ pub fn long_runs(fmu: &Unpacked, sweep: &Sweep) -> Vec<LongRun> {
             long
         })
         .collect()
-}
-
-/// A resonance peak of a curve inside a frequency band.
-pub struct Peak {
-    /// The grid frequency of the peak.
-    pub grid: f64,
-    /// Refined by a parabola through the peak and its two neighbours (in log f).
-    pub refined: f64,
-    pub value: f64,
-    /// False if the curve has no local maximum inside the band: then `grid`
-    /// and `value` are those of its largest value, on the band's edge.
-    pub interior: bool,
-}
-
-/// The largest local maximum (larger than both grid neighbours) of a curve
-/// inside `band`; failing that, the largest value, flagged as not interior.
-pub fn peak(curve: &[&Point], measure: fn(&Point) -> f64, band: (f64, f64)) -> Option<Peak> {
-    let all: Vec<(f64, f64)> = curve
-        .iter()
-        .map(|p| (p.frequency, measure(p)))
-        .filter(|(_, v)| v.is_finite())
-        .collect();
-    let in_band = |f: f64| f >= band.0 && f <= band.1;
-    let local = (1..all.len().saturating_sub(1))
-        .filter(|&k| in_band(all[k].0) && all[k].1 > all[k - 1].1 && all[k].1 > all[k + 1].1)
-        .max_by(|&a, &b| all[a].1.total_cmp(&all[b].1));
-    let Some(k) = local else {
-        let (grid, value) = all
-            .iter()
-            .copied()
-            .filter(|(f, _)| in_band(*f))
-            .max_by(|a, b| a.1.total_cmp(&b.1))?;
-        return Some(Peak {
-            grid,
-            refined: grid,
-            value,
-            interior: false,
-        });
-    };
-    let (grid, value) = all[k];
-    let (x0, x1, x2) = (all[k - 1].0.ln(), grid.ln(), all[k + 1].0.ln());
-    let (y0, y1, y2) = (all[k - 1].1, value, all[k + 1].1);
-    let d = (x0 - x1) * (x0 - x2) * (x1 - x2);
-    let a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / d;
-    let b = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / d;
-    let refined = (-b / (2.0 * a)).clamp(x0, x2).exp();
-    Some(Peak {
-        grid,
-        refined,
-        value,
-        interior: true,
-    })
-}
-
-/// Where the reported resonances are searched for.
-pub fn sprung_band() -> (f64, f64) {
-    (0.0, MODE_SPLIT)
-}
-pub fn unsprung_band() -> (f64, f64) {
-    (MODE_SPLIT, f64::INFINITY)
-}
-
-/// The largest value of a curve within a factor `REGION` of `centre`: the
-/// response "at resonance" that the claims compare, whether or not the curve
-/// has a peak there.
-pub fn region_max(curve: &[&Point], measure: fn(&Point) -> f64, centre: f64) -> Option<(f64, f64)> {
-    curve
-        .iter()
-        .filter(|p| p.frequency >= centre / REGION && p.frequency <= centre * REGION)
-        .map(|p| (p.frequency, measure(p)))
-        .filter(|(_, v)| v.is_finite())
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-}
-
-pub fn write_csv(path: &Path, sweep: &Sweep) -> Result<(), String> {
-    let mut text = String::from(
-        "controller,amplitude_m,frequency_Hz,window_cycles,p2p_ratio,p2p_ratio_window1,p2p_change,h1_ratio,h1_ratio_window1,h1_change,v_m_window1,v_m_window2,switches_per_cycle,steady,comm_steps,internal_steps,events,run_seconds,error\n",
-    );
-    for (c, controller) in CONTROLLERS.iter().enumerate() {
-        for a in AMPLITUDES {
-            for p in sweep.curve(c, a) {
-                writeln!(
-                    text,
-                    "{},{},{:.6},{},{:.6},{:.6},{:.5},{:.6},{:.6},{:.5},{:.4},{:.4},{:.2},{},{},{},{},{:.3},{}",
-                    controller.name,
-                    a,
-                    p.frequency,
-                    p.cycles,
-                    p.p2p[1],
-                    p.p2p[0],
-                    p.p2p_change(),
-                    p.h1[1],
-                    p.h1[0],
-                    p.h1_change(),
-                    p.v_m[0],
-                    p.v_m[1],
-                    p.switches_per_cycle,
-                    p.steady(),
-                    p.steps,
-                    p.internal_steps,
-                    p.events,
-                    p.seconds,
-                    p.error.as_deref().unwrap_or("").replace([',', '\n'], ";"),
-                )
-                .unwrap();
-            }
-        }
-    }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-pub fn plot_sweep(path: &Path, sweep: &Sweep) -> Result<(), String> {
-    type Measure = (&'static str, fn(&Point) -> f64);
-    let measures: [Measure; 2] = [
-        (
-            "peak-to-peak (a_s_max/a_s_min, solver points)",
-            Point::p2p_ratio,
-        ),
-        ("first harmonic (1 ms samples)", Point::h1_ratio),
-    ];
-    // One y range for all four panels, so that they compare at a glance.
-    let values: Vec<f64> = sweep
-        .points
-        .iter()
-        .flat_map(|p| [p.p2p_ratio(), p.h1_ratio()])
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .collect();
-    let lo = values.iter().copied().fold(f64::INFINITY, f64::min) / 1.3;
-    let hi = values.iter().copied().fold(0.0, f64::max) * 1.3;
-    let mut panels = Vec::new();
-    for (name, measure) in measures {
-        for a in AMPLITUDES {
-            let mut panel = Panel::new(
-                format!("{name}, A = {} cm", a * 100.0),
-                "road frequency (Hz)",
-                "sprung acceleration transmissibility",
-            );
-            panel.log_x = true;
-            panel.log_y = true;
-            panel.y_range = Some((lo, hi));
-            panel.legend = SeriesLabelPosition::LowerLeft;
-            for (c, controller) in CONTROLLERS.iter().enumerate() {
-                let curve = sweep.curve(c, a);
-                panel.series.push(
-                    Series::line(
-                        controller.name,
-                        curve.iter().map(|p| (p.frequency, measure(p))).collect(),
-                        color(c),
-                    )
-                    .with_dots(),
-                );
-                panel.crosses.extend(
-                    curve
-                        .iter()
-                        .filter(|p| !p.steady())
-                        .map(|p| (p.frequency, measure(p), BLACK)),
-                );
-            }
-            panels.push(panel);
-        }
-    }
-    plot(
-        path,
-        "Fig. 9: sprung-mass acceleration transmissibility, hysteretic damper (x: not steady, two windows differ by > 3 %)",
-        &panels,
-        (2, 2),
-        (1300, 1000),
-    )
 }

@@ -1,8 +1,9 @@
 """Independent high-accuracy reference solution of QuarterCar.fmu.
 
-Written from the paper (Wang, Ma, Rakheja, Su; eqs. 1-8 and Table 1),
-/work/shared/model-notes.md and modelDescription/QuarterCar.{toml,html}, not from
-the Rust sources. Run it from the repository root:
+The model of the paper (Wang, Ma, Rakheja, Su; eqs. 1-8 and Table 1) as
+docs/MODEL.md specifies it (docs/MODEL.md#conventions) and
+modelDescription/QuarterCar.{toml,html} documents it, written independently of the
+Rust sources. Run it from the repository root:
 
     .venv/bin/python reference/quarter_car_reference.py             # all runs, ~3 min
     .venv/bin/python reference/quarter_car_reference.py skyhook_25mm_10Hz --no-check

@@ -2,7 +2,7 @@
 
     .venv/bin/python reference/work_precision.py                     # all runs, ~2 min
     .venv/bin/python reference/work_precision.py skyhook_25mm_10Hz \\
-        --rtols 1e-6 1e-8 --tolerances 1e-6 1e-9 --repeat 3 --json /tmp/wp.json
+        --rtols 1e-6 1e-8 --tolerances 1e-6 1e-9 --repeat 3 --json target/work_precision.json
 
 Why. Issue 3 asks the FMU to be at least 1000 times faster per run than the
 reference solution *at the same accuracy*. The model is ill-conditioned at its

@@ -1,11 +1,13 @@
 """Independent NumPy model of the MR damper, for the fmpy tests.
 
-Written from the paper (Wang, Ma, Rakheja, Su: eqs. 1-5 and Table 1) and from
-/work/shared/model-notes.md, not from the Rust sources:
+The paper's eqs. 1-5 and Table 1 (Wang, Ma, Rakheja, Su) as docs/MODEL.md
+specifies them, written independently of the Rust sources:
 
-- eq. 1: (1 - e^-y) / (1 + e^-y) = tanh(y / 2), y = a0 (v + v_h + v_d);
+- eq. 1: (1 - e^-y) / (1 + e^-y) = tanh(y / 2), y = a0 (v + v_h + v_d)
+  (docs/MODEL.md#tanh-form);
   k_v = k_vc for v >= 0 (compression), k_ve for v < 0 (rebound);
-- eq. 2 with the branch sign s = sgn(dv/dt) and the force lagging the velocity:
+- eq. 2 with the branch sign s = sgn(dv/dt) and the force lagging the velocity
+  (docs/MODEL.md#hysteresis-sign):
   v_h = -s k4 v_m (1 + k3 L(a3 (i + I1)) - k3 L(a3 I1)), L the logistic function;
 - eq. 3 as printed: f_t = f0 (1 + e^{a1 v_m}) (1 + k2 L(a2 (i + I0)) - k2 L(a2 I0));
 - eq. 4: k_vc = k1c e^{-a4 v_m}, k_ve = k1e e^{-a4 v_m};
@@ -26,7 +28,7 @@ import numpy as np
 
 EPS = np.finfo(float).eps
 
-#: Table 1 of the paper (k0 is not used by eqs. 1-5 as printed).
+#: Table 1 of the paper (k0 is not used by eqs. 1-5 as printed: docs/MODEL.md#k0).
 TABLE_1 = dict(
     a0=1300.0,
     a1=1.75,

@@ -1,6 +1,6 @@
 """fmpy tests of MRDamper.fmu (FMI 2.0 Co-Simulation).
 
-Run: cd /work/main && .venv/bin/python -m pytest tests/python -q
+Run from the repository root: .venv/bin/python -m pytest tests/python -q
 (add -s to see the measured errors next to their tolerances).
 
 The reference is mr_model.py, an independent NumPy implementation of eqs. 1-5

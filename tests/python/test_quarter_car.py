@@ -1,6 +1,7 @@
 """fmpy tests of QuarterCar.fmu (FMI 2.0 Co-Simulation).
 
-Run: cd /work/main && .venv/bin/python -m pytest tests/python/test_quarter_car.py -q -s
+Run from the repository root:
+    .venv/bin/python -m pytest tests/python/test_quarter_car.py -q -s
 (-s prints the measured numbers next to their bounds).
 
 The reference is reference/data/*.csv, written by reference/quarter_car_reference.py:

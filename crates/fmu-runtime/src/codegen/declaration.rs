@@ -26,6 +26,11 @@ pub struct Declaration {
     /// The groups included, in order.
     #[serde(skip)]
     pub groups: Vec<Group>,
+    /// Facts for generic test suites (a state-machine fuzzer, say) that the
+    /// interface does not state, such as parameter values the model refuses
+    /// when initialization ends. The generator passes them over.
+    #[serde(default)]
+    pub testing: Option<toml::Table>,
 }
 
 /// A file of variables that several declarations share (`include = "..."`).

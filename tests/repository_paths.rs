@@ -53,7 +53,7 @@ struct Allowance {
 }
 
 const ALLOWANCES: &[Allowance] = &[Allowance {
-    file_name: "instance.rs",
+    file_name: "uri.rs",
     text: "PathBuf::from(\"/tmp/",
     why: "the decoded path a test of file-URI parsing expects",
 }];
@@ -556,14 +556,14 @@ mod matcher {
     fn allowances_cover_only_their_text_in_their_file() {
         let line = "        let expect = Some(PathBuf::from(\"/tmp/my dir/100%/resources\"));";
         let mut used = vec![false; ALLOWANCES.len()];
-        assert!(scan("src/fmi/instance.rs", line, &mut used).is_empty());
+        assert!(scan("crates/fmu-runtime/src/uri.rs", line, &mut used).is_empty());
         assert!(used[0]);
         let mut used = vec![false; ALLOWANCES.len()];
         assert_eq!(scan("src/fmi/model.rs", line, &mut used).len(), 1);
         assert!(!used[0]);
         let other = "PathBuf::from(\"/tmp/x\"); let y = \"/tmp/y\";";
         let mut used = vec![false; ALLOWANCES.len()];
-        assert_eq!(scan("src/fmi/instance.rs", other, &mut used).len(), 1);
+        assert_eq!(scan("crates/fmu-runtime/src/uri.rs", other, &mut used).len(), 1);
     }
 
     #[test]

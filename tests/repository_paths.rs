@@ -563,7 +563,10 @@ mod matcher {
         assert!(!used[0]);
         let other = "PathBuf::from(\"/tmp/x\"); let y = \"/tmp/y\";";
         let mut used = vec![false; ALLOWANCES.len()];
-        assert_eq!(scan("crates/fmu-runtime/src/uri.rs", other, &mut used).len(), 1);
+        assert_eq!(
+            scan("crates/fmu-runtime/src/uri.rs", other, &mut used).len(),
+            1
+        );
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! own C API. `cargo fmu paper`: reproduces the paper's figures from the
 //! packaged FMUs (CSV and SVG in the folder it prints).
 
+mod demo;
 mod histories;
 mod importer;
 mod measure;
@@ -75,7 +76,7 @@ fn main() -> ExitCode {
     let result = package_all(&cli.out).and_then(|fmus| match cli.command {
         None => {
             for fmu in &fmus {
-                let line = run::default_experiment(fmu)?;
+                let line = demo::run(fmu)?;
                 println!("{}: {line}", fmu.display());
             }
             Ok(())

@@ -5,7 +5,6 @@ use crate::importer::{Binary, Instance, OK, attribute};
 use mr_suspension::models::quarter_car::vr as vr_qc;
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 pub struct Unpacked {
     pub binary: Binary,
@@ -121,65 +120,6 @@ pub fn damper_sine(
     Ok(rows)
 }
 
-pub fn default_experiment(fmu_path: &Path) -> Result<String, String> {
-    let fmu = unpack(fmu_path)?;
-    match fmu.model_identifier.as_str() {
-        "MRDamper" => {
-            let (amplitude, frequency, current) = (6.25e-3, 5.0, 1.0);
-            let started = Instant::now();
-            let rows = damper_sine(
-                &fmu,
-                amplitude,
-                frequency,
-                current,
-                fmu.default_stop,
-                fmu.default_step,
-            )?;
-            let elapsed = started.elapsed();
-            let last_cycle = &rows[rows.len() - (1.0 / frequency / fmu.default_step) as usize..];
-            let (lo, hi) = last_cycle
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-                    (lo.min(r[3]), hi.max(r[3]))
-                });
-            Ok(format!(
-                "{} s of a {} mm / {} Hz stroke at {} A in {} steps ({:.1} ms): force {:.0} N (rebound) to {:.0} N (compression), v_m = {:.4} m/s",
-                fmu.default_stop,
-                amplitude * 1e3,
-                frequency,
-                current,
-                rows.len() - 1,
-                elapsed.as_secs_f64() * 1e3,
-                lo,
-                hi,
-                rows.last().unwrap()[4]
-            ))
-        }
-        "QuarterCar" => {
-            let started = Instant::now();
-            let run = quarter_car_sine(&fmu, 1, 0.025, 1.2, fmu.default_stop, fmu.default_step)?;
-            let elapsed = started.elapsed();
-            let last_second = &run.rows[run.rows.len() - (1.0 / fmu.default_step) as usize..];
-            let (lo, hi) = last_second
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-                    (lo.min(r.a_s), hi.max(r.a_s))
-                });
-            Ok(format!(
-                "{} s of a 25 mm / 1.2 Hz road, skyhook k = 7: sprung acceleration {:.2} to {:.2} m/s2 in the last second; {} communication steps, {} internal steps, {} switches ({:.1} ms)",
-                fmu.default_stop,
-                lo,
-                hi,
-                run.rows.len() - 1,
-                run.internal_steps,
-                run.events,
-                elapsed.as_secs_f64() * 1e3
-            ))
-        }
-        other => Err(format!("no default run is defined for {other}")),
-    }
-}
-
 /// The outputs of QuarterCar.fmu at one communication point.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample {
@@ -206,28 +146,6 @@ pub struct QuarterCarRun {
     pub rows: Vec<Sample>,
     pub internal_steps: i32,
     pub events: i32,
-}
-
-/// One run of QuarterCar.fmu on its built-in sine road.
-pub fn quarter_car_sine(
-    fmu: &Unpacked,
-    control: i32,
-    amplitude: f64,
-    frequency: f64,
-    stop: f64,
-    step: f64,
-) -> Result<QuarterCarRun, String> {
-    quarter_car_run(
-        fmu,
-        &[
-            (vr_qc::ROAD_AMPLITUDE, amplitude),
-            (vr_qc::ROAD_FREQUENCY, frequency),
-        ],
-        &[(vr_qc::CONTROL, control)],
-        &[],
-        stop,
-        step,
-    )
 }
 
 /// A run with the given Real, Integer and Boolean parameters. A failing

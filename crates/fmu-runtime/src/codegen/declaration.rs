@@ -31,6 +31,9 @@ pub struct Declaration {
     /// when initialization ends. The generator passes them over.
     #[serde(default)]
     pub testing: Option<toml::Table>,
+    /// The demonstration run of the model crate's own tools; passed over too.
+    #[serde(default)]
+    pub demo: Option<toml::Table>,
 }
 
 /// A file of variables that several declarations share (`include = "..."`).

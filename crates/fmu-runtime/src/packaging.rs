@@ -1,5 +1,5 @@
 //! Writes an `.fmu`: a zip with modelDescription.xml, the shared library under
-//! binaries/linux64/<modelIdentifier>.so and documentation/index.html.
+//! `binaries/linux64/<modelIdentifier>.so` and `documentation/index.html`.
 
 use crate::model::ModelInfo;
 use std::fs::File;

@@ -354,9 +354,15 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         .unwrap();
         writeln!(s, "        }}").unwrap();
         writeln!(s, "    }}").unwrap();
+        // A model without variables of this type never reads `value`.
+        let value = if of_kind.is_empty() {
+            "_value"
+        } else {
+            "value"
+        };
         writeln!(
             s,
-            "    fn set_{name}(&mut self, index: usize, value: {ty}) {{"
+            "    fn set_{name}(&mut self, index: usize, {value}: {ty}) {{"
         )
         .unwrap();
         writeln!(s, "        match index {{").unwrap();

@@ -67,8 +67,13 @@ struct RampIntegrals {
 }
 
 impl RampIntegrals {
+    #[cfg(test)]
     fn new(q: f64) -> Self {
-        let decay = (-q).exp();
+        Self::with_decay(q, (-q).exp())
+    }
+
+    /// The integrals for `q`, given its `decay = e^{-q}` (which the step uses as well).
+    fn with_decay(q: f64, decay: f64) -> Self {
         if q <= SERIES_LIMIT {
             // int_0^q s^n e^{-s} ds = n! e^{-q} sum_{k > n} q^k / k!: all terms are positive,
             // so nothing cancels, and no division by q is needed, so q = 0 is fine.
@@ -114,10 +119,77 @@ impl PeakVelocityFilter {
     /// The state after `h` seconds, exactly, when the input varies linearly from
     /// `input_start` to `input_end` over the step (first-order hold). `self` is unchanged.
     ///
+    /// The one-off form of [`FilterStep::advance`]; a caller that takes many steps of one
+    /// size prepares the [`FilterStep`] once.
+    #[must_use]
+    pub fn advanced(&self, angular_cutoff: f64, input_start: f64, input_end: f64, h: f64) -> Self {
+        FilterStep::new(angular_cutoff, h).advance(self, input_start, input_end)
+    }
+
+    /// `∂value/∂input_end` of [`advanced`](Self::advanced); the one-off form of
+    /// [`FilterStep::end_input_weight`].
+    pub fn end_input_weight(angular_cutoff: f64, h: f64) -> f64 {
+        FilterStep::new(angular_cutoff, h).end_input_weight()
+    }
+}
+
+/// What one step of the filter needs that depends on neither its state nor its input,
+/// for one cut-off and one step size: `e^{-wc h}`, the ramp integrals, and their products
+/// with the step's constants. A step size that repeats (a fixed communication step)
+/// prepares them once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilterStep {
+    angular_cutoff: f64,
+    h: f64,
+    /// `int_0^q s e^{-s} ds`: the weight of `input_end - value` in the new value.
+    first: f64,
+    /// `(1/q) int_0^q s^2 e^{-s} ds`: the weight of the input's rise in the new value.
+    second_over_q: f64,
+    /// `h e^{-q}`: the weight of the rate in the new value.
+    rate_into_value: f64,
+    /// `(1 - q) e^{-q}`: the weight of the rate in the new rate.
+    rate_into_rate: f64,
+    /// `wc q e^{-q}`: the weight of `input_end - value` in the new rate.
+    lead_into_rate: f64,
+    /// `first / q - second / q`: with `wc`, the weight of the input's rise in the new rate.
+    rise_into_rate: f64,
+}
+
+impl FilterStep {
+    /// The step of `h` seconds at `angular_cutoff` rad/s. Needs `angular_cutoff > 0` and
+    /// `h >= 0`.
+    pub fn new(angular_cutoff: f64, h: f64) -> Self {
+        let wc = angular_cutoff;
+        let q = wc * h;
+        let decay = (-q).exp();
+        let integrals = RampIntegrals::with_decay(q, decay);
+        // Each product is formed in the order `advance` multiplies it out, left to
+        // right, so that preparing it changes no rounding.
+        Self {
+            angular_cutoff,
+            h,
+            first: integrals.first,
+            second_over_q: integrals.second_over_q,
+            rate_into_value: h * decay,
+            rate_into_rate: (1.0 - q) * decay,
+            lead_into_rate: wc * q * decay,
+            rise_into_rate: integrals.first_over_q - integrals.second_over_q,
+        }
+    }
+
+    /// Whether this is the step of `h` at `angular_cutoff`, bit for bit (so that a
+    /// prepared step is reused exactly where preparing it anew would give the same).
+    pub fn is_for(&self, angular_cutoff: f64, h: f64) -> bool {
+        self.angular_cutoff.to_bits() == angular_cutoff.to_bits() && self.h.to_bits() == h.to_bits()
+    }
+
+    /// The state after the step from `state`, exactly, when the input varies linearly from
+    /// `input_start` to `input_end` over it (first-order hold).
+    ///
     /// Being exact, the result does not depend on how an interval of linear input is split
-    /// into steps, so a co-simulation step size changes nothing but the hold. Needs
-    /// `angular_cutoff > 0` and `h >= 0`. Accurate to rounding for `wc h` from 0 to 1e3
-    /// (tested from 1e-9), and free of overflow and NaN for any larger finite `wc h`.
+    /// into steps, so a co-simulation step size changes nothing but the hold. Accurate to
+    /// rounding for `wc h` from 0 to 1e3 (tested from 1e-9), and free of overflow and NaN
+    /// for any larger finite `wc h`.
     ///
     /// With `q = wc h`, `d = e^{-q}`, the homogeneous part is
     /// `d [[1 + q, h], [-wc q, 1 - q]]` and the input enters through the convolution with
@@ -126,36 +198,36 @@ impl PeakVelocityFilter {
     /// huge next to the result when `q` is small; here the input terms are written through
     /// integrals that stay accurate down to `q = 0`.
     #[must_use]
-    pub fn advanced(&self, angular_cutoff: f64, input_start: f64, input_end: f64, h: f64) -> Self {
-        if h == 0.0 {
+    pub fn advance(
+        &self,
+        state: &PeakVelocityFilter,
+        input_start: f64,
+        input_end: f64,
+    ) -> PeakVelocityFilter {
+        if self.h == 0.0 {
             // Exact identity, even for a non-finite state.
-            return *self;
+            return *state;
         }
-        let wc = angular_cutoff;
-        let q = wc * h;
-        let decay = (-q).exp();
-        let integrals = RampIntegrals::new(q);
         let rise = input_end - input_start;
         // Written around the previous value and the input at the end of the step, so that
         // a constant input equal to the state leaves it exactly unchanged.
-        let lead = input_end - self.value;
-        let value = self.value + integrals.first * lead + h * decay * self.rate
-            - rise * integrals.second_over_q;
-        let rate = (1.0 - q) * decay * self.rate + wc * q * decay * lead
-            - wc * rise * (integrals.first_over_q - integrals.second_over_q);
-        Self { value, rate }
+        let lead = input_end - state.value;
+        let value = state.value + self.first * lead + self.rate_into_value * state.rate
+            - rise * self.second_over_q;
+        let rate = self.rate_into_rate * state.rate + self.lead_into_rate * lead
+            - self.angular_cutoff * rise * self.rise_into_rate;
+        PeakVelocityFilter { value, rate }
     }
 
-    /// `∂value/∂input_end` of [`advanced`](Self::advanced): how much the filter's output
-    /// after a step moves with the input at the step's end (the state and the input at the
-    /// start held). Of order `(wc h)^2 / 3` for short steps: the filter lets a change of
-    /// its input through only by integrating it twice.
-    pub fn end_input_weight(angular_cutoff: f64, h: f64) -> f64 {
-        if h == 0.0 {
+    /// `∂value/∂input_end` of [`advance`](Self::advance): how much the filter's output
+    /// after the step moves with the input at the step's end (the state and the input at
+    /// the start held). Of order `(wc h)^2 / 3` for short steps: the filter lets a change
+    /// of its input through only by integrating it twice.
+    pub fn end_input_weight(&self) -> f64 {
+        if self.h == 0.0 {
             return 0.0;
         }
-        let integrals = RampIntegrals::new(angular_cutoff * h);
-        integrals.first - integrals.second_over_q
+        self.first - self.second_over_q
     }
 }
 
@@ -411,6 +483,62 @@ mod tests {
         };
         let advanced = odd.advanced(1.6, 5.0, -3.0, 0.0);
         assert!(advanced.value == f64::INFINITY && advanced.rate.is_nan());
+    }
+
+    /// The step written out in one piece, each product formed where it is used.
+    fn unprepared_step(
+        state: PeakVelocityFilter,
+        wc: f64,
+        u0: f64,
+        u1: f64,
+        h: f64,
+    ) -> PeakVelocityFilter {
+        let q = wc * h;
+        let decay = (-q).exp();
+        let integrals = RampIntegrals::new(q);
+        let rise = u1 - u0;
+        let lead = u1 - state.value;
+        PeakVelocityFilter {
+            value: state.value + integrals.first * lead + h * decay * state.rate
+                - rise * integrals.second_over_q,
+            rate: (1.0 - q) * decay * state.rate + wc * q * decay * lead
+                - wc * rise * (integrals.first_over_q - integrals.second_over_q),
+        }
+    }
+
+    #[test]
+    fn prepared_step_rounds_as_the_unprepared_one() {
+        let states = [
+            PeakVelocityFilter::at_rest(0.0),
+            PeakVelocityFilter {
+                value: 0.3,
+                rate: -2.0,
+            },
+            PeakVelocityFilter {
+                value: 1e-3,
+                rate: 40.0,
+            },
+        ];
+        for q in dimensionless_steps() {
+            for wc in [0.3, TAU * 0.25, 31.4, 1e3] {
+                let h = q / wc;
+                let step = FilterStep::new(wc, h);
+                assert!(step.is_for(wc, h) && !step.is_for(wc, h * (1.0 + 1e-15)));
+                for state in states {
+                    for (u0, u1) in [(0.0, 0.2), (0.2, 0.2), (0.25, 0.05)] {
+                        let prepared = step.advance(&state, u0, u1);
+                        let unprepared = unprepared_step(state, wc, u0, u1, h);
+                        assert_eq!(prepared.value.to_bits(), unprepared.value.to_bits(), "{q}");
+                        assert_eq!(prepared.rate.to_bits(), unprepared.rate.to_bits(), "{q}");
+                        assert_eq!(state.advanced(wc, u0, u1, h), prepared);
+                    }
+                }
+                assert_eq!(
+                    step.end_input_weight(),
+                    PeakVelocityFilter::end_input_weight(wc, h)
+                );
+            }
+        }
     }
 
     #[test]

@@ -20,14 +20,13 @@
 //! - Below about -0.072 A the current factor of eq. 3 turns negative, and with it `f_t`;
 //!   negative currents are outside the model.
 
-/// The exponential of eqs. 1-5, in one place: the right-hand side takes up to
-/// five per evaluation, so this is where a faster one would go. (A hand-inlined
-/// fdlibm-style exp saved 9 % of a step's instructions, but was a transcription
-/// of public code; the pure-Rust `libm` crate saved 1.5 %. Our own table-driven
-/// exp, inlined, saved 1.4 % of the instructions but was 0-3.6 % slower in wall
-/// time: without FMA on the baseline target its dependency chain is longer than
-/// glibc's, and these exponentials are on the right-hand side's critical path;
-/// see the commit "Damper: own table-driven exp", 99b57b2.)
+/// The exponential of eqs. 1-5, in one place, so that a different implementation would
+/// replace it everywhere at once. A force evaluation takes four: two of the current (the
+/// current factors, which a caller with a held current prepares once) and two of the peak
+/// velocity (eqs. 3 and 4), and a fifth for the tanh inside eq. 1's narrow transition; the
+/// factors' constant terms take two more of the parameters alone ([`current_offsets`]).
+/// These exponentials lie on the critical path of the quarter car's right-hand side, so a
+/// replacement is to be judged by wall time, not by its instruction count alone.
 #[inline]
 fn exp(x: f64) -> f64 {
     x.exp()
@@ -249,6 +248,7 @@ pub fn current_offsets(p: &DamperParameters) -> [f64; 2] {
     [logistic(p.a2 * p.i0), logistic(p.a3 * p.i1)]
 }
 
+/// The current factors at `current`, given the constants `offsets` from [`current_offsets`].
 pub fn current_factors(p: &DamperParameters, current: f64, offsets: &[f64; 2]) -> CurrentFactors {
     let (transition, transition_slope) = current_factor(p.k2, p.a2, p.i0, offsets[0], current);
     let (hysteresis, hysteresis_slope) = current_factor(p.k3, p.a3, p.i1, offsets[1], current);
@@ -344,6 +344,10 @@ pub struct DamperForce {
 /// `inf / inf` for `y` below about -709, while `tanh` saturates at -1.
 ///
 /// `v = 0`, and `-0.0`, belong to compression (`v >= 0` in eq. 1).
+///
+/// The one-off form: it computes the current's factors and their constant terms on every
+/// call. A caller that evaluates the force often prepares them ([`current_offsets`],
+/// [`current_factors`]) and calls [`damper_force_from_factors`].
 pub fn damper_force(
     p: &DamperParameters,
     velocity: f64,
@@ -354,15 +358,29 @@ pub fn damper_force(
     damper_force_from_factors(p, velocity, &factors_for(p, current), peak_velocity, branch)
 }
 
-/// The force alone, for hot loops that need no derivatives; equal to
-/// `damper_force_from_factors(..).force` (same operations, same rounding).
-pub fn damper_force_value(
+/// What eq. 1 gives without derivatives: the force and the intermediate quantities a
+/// caller reports, equal bit for bit to the same fields of [`damper_force_from_factors`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DamperForceValues {
+    /// Eq. 1: damper force `f`, N; positive in compression.
+    pub force: f64,
+    /// Eq. 3: `f_t`, N.
+    pub transition_force: f64,
+    /// Eq. 2: `v_h`, m/s.
+    pub hysteresis_velocity: f64,
+}
+
+/// [`damper_force_from_factors`] without the derivatives: the same operations in the same
+/// order, so the same rounding, but no tanh (and no exponential for it) outside eq. 1's
+/// transition, where it is exactly +-1.
+#[inline]
+pub fn damper_force_values(
     p: &DamperParameters,
     velocity: f64,
     factors: &CurrentFactors,
     peak_velocity: f64,
     branch: Branch,
-) -> f64 {
+) -> DamperForceValues {
     let transition = p.f0 * (1.0 + exp(p.a1 * peak_velocity)) * factors.transition;
     let hysteresis = -branch.sign() * p.k4 * peak_velocity * factors.hysteresis;
     let decay = exp(-p.a4 * peak_velocity);
@@ -372,7 +390,24 @@ pub fn damper_force_value(
         p.k1e * decay
     };
     let shape = tanh_value(0.5 * p.a0 * (velocity + hysteresis + p.k6 * peak_velocity));
-    (transition * shape - p.k5 * transition) * (1.0 + coefficient * velocity.abs())
+    DamperForceValues {
+        force: (transition * shape - p.k5 * transition) * (1.0 + coefficient * velocity.abs()),
+        transition_force: transition,
+        hysteresis_velocity: hysteresis,
+    }
+}
+
+/// The force alone, for hot loops that need no derivatives; equal to
+/// `damper_force_from_factors(..).force`.
+#[inline]
+pub fn damper_force_value(
+    p: &DamperParameters,
+    velocity: f64,
+    factors: &CurrentFactors,
+    peak_velocity: f64,
+    branch: Branch,
+) -> f64 {
+    damper_force_values(p, velocity, factors, peak_velocity, branch).force
 }
 
 /// [`damper_force`] with the current's factors computed beforehand.
@@ -471,6 +506,44 @@ mod tests {
         // Just below the cut the exponential still counts.
         assert!(tanh_with_slope(18.0).0 < 1.0);
         assert!(tanh_value(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn values_equal_the_full_evaluation_bit_for_bit() {
+        // Inside and outside the transition (|v| about 15 mm/s), at and around v = 0.
+        let velocities = [
+            -2.0, -0.3, -0.02, -1e-3, -1e-9, -0.0, 0.0, 1e-9, 1e-3, 0.003, 0.02, 0.3, 2.0,
+        ];
+        for p in [P, P.mean(), P.symmetric()] {
+            let offsets = current_offsets(&p);
+            for current in [0.0, 0.25, 1.0, 1.5, 2.0] {
+                let factors = current_factors(&p, current, &offsets);
+                for vm in [0.0, 0.05, 0.2, 1.0, 5.0] {
+                    for v in velocities {
+                        for branch in BRANCHES {
+                            let full = damper_force_from_factors(&p, v, &factors, vm, branch);
+                            let values = damper_force_values(&p, v, &factors, vm, branch);
+                            let at = format!("v {v}, i {current}, vm {vm}, {branch:?}");
+                            assert_eq!(values.force.to_bits(), full.force.to_bits(), "{at}");
+                            assert_eq!(
+                                values.transition_force.to_bits(),
+                                full.transition_force.to_bits(),
+                                "{at}"
+                            );
+                            assert_eq!(
+                                values.hysteresis_velocity.to_bits(),
+                                full.hysteresis_velocity.to_bits(),
+                                "{at}"
+                            );
+                            assert_eq!(
+                                damper_force_value(&p, v, &factors, vm, branch).to_bits(),
+                                full.force.to_bits()
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -16,13 +16,27 @@
 //!   one it switches only once `v` has turned back by more than
 //!   `branch_deadband` from its last extreme, so that step-to-step chatter of a
 //!   co-simulated `v` near zero does not flip it on every step.
+//! - What costs exponentials is computed once for its arguments: the current
+//!   factors once for a held current (their constant terms once for the
+//!   parameters), the filter's step once for a repeated step size. They are
+//!   remembered with what they were computed from and reused only where that
+//!   is the same bit for bit, so reusing them changes no result. The rest of a
+//!   point (stroke, acceleration, eq. 6, the filter's advance, the branch) is a
+//!   few arithmetic operations, which fmi2DoStep repeats after fmi2GetReal
+//!   rather than keeping a copy and checking that it still applies, which
+//!   costs about as much.
 
 use crate::fmi::model::{Events, Model, ModelInfo};
 use crate::fmi::state::{StateError, StateReader, StateWriter};
-use crate::physics::mr_damper::{Branch, DamperParameters, damper_force};
-use crate::physics::peak_velocity::{
-    PeakVelocityFilter, instantaneous_peak_velocity, instantaneous_peak_velocity_with_partials,
+use crate::physics::mr_damper::{
+    Branch, CurrentFactors, DamperForce, DamperParameters, current_factors, current_offsets,
+    damper_force_from_factors, damper_force_values,
 };
+use crate::physics::peak_velocity::{
+    FilterStep, PeakVelocityFilter, instantaneous_peak_velocity,
+    instantaneous_peak_velocity_with_partials,
+};
+use std::cell::Cell;
 
 mod declaration {
     include!(concat!(env!("OUT_DIR"), "/mr_damper_declaration.rs"));
@@ -46,7 +60,7 @@ struct Point {
     velocity_extreme: f64,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct MrDamper {
     /// The last committed communication point and the step taken from it;
     /// `None` until the first fmi2DoStep.
@@ -56,6 +70,52 @@ pub struct MrDamper {
     /// di/dt supplied by the importer for the current communication point;
     /// only the output derivatives use it (the force takes `i` at the point).
     current_derivative: Option<f64>,
+    /// Derived quantities for the next call that needs them again; no part of
+    /// the state (not saved, and valid for any state).
+    reuse: Reuse,
+}
+
+/// The constant terms of the current factors, `[L(a2 I0), L(a3 I1)]`, with
+/// the bits of the parameters the factors read: `k2, a2, I0` (eq. 3) and
+/// `k3, a3, I1` (eq. 2).
+#[derive(Clone, Copy, Debug)]
+struct PreparedOffsets {
+    parameters: [u64; 6],
+    offsets: [f64; 2],
+}
+
+/// The current factors at the current with these bits, for the parameters of
+/// the prepared offsets.
+#[derive(Clone, Copy, Debug)]
+struct PreparedFactors {
+    current: u64,
+    factors: CurrentFactors,
+}
+
+fn current_parameter_bits(p: &DamperParameters) -> [u64; 6] {
+    [p.k2, p.a2, p.i0, p.k3, p.a3, p.i1].map(f64::to_bits)
+}
+
+/// Quantities the `&self` methods derive, each with what it was computed
+/// from, so that a later call with the same arguments takes it instead of
+/// computing it again. The arguments are compared bit for bit, so a reused
+/// value is the one the computation would give.
+#[derive(Debug, Default)]
+struct Reuse {
+    offsets: Cell<Option<PreparedOffsets>>,
+    /// Cleared whenever the offsets are prepared anew.
+    factors: Cell<Option<PreparedFactors>>,
+    filter_step: Cell<Option<FilterStep>>,
+}
+
+/// A copy starts empty and prepares what it needs on first use: the copies
+/// the runtime takes before each step, to roll back a failed one, are
+/// dropped unused nearly always, so carrying the prepared values into them
+/// would be wasted.
+impl Clone for Reuse {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 /// The damper parameters as eqs. 1-5 use them.
@@ -89,6 +149,49 @@ fn relay(branch: Branch, extreme: f64, v: f64, deadband: f64) -> (Branch, f64) {
 }
 
 impl MrDamper {
+    /// The filter's step of `h` at `f_c`, prepared once for a repeated step.
+    fn filter_step(&self, vars: &Variables, h: f64) -> FilterStep {
+        let wc = PeakVelocityFilter::angular_cutoff(vars.f_c);
+        match self.reuse.filter_step.get() {
+            Some(step) if step.is_for(wc, h) => step,
+            _ => {
+                let step = FilterStep::new(wc, h);
+                self.reuse.filter_step.set(Some(step));
+                step
+            }
+        }
+    }
+
+    /// The current factors of eqs. 2 and 3 at `current`: their constant terms
+    /// once for the parameters, the factors once for a held current.
+    fn current_factors(&self, p: &DamperParameters, current: f64) -> CurrentFactors {
+        let parameters = current_parameter_bits(p);
+        let offsets = match self.reuse.offsets.get() {
+            Some(prepared) if prepared.parameters == parameters => prepared.offsets,
+            _ => {
+                let offsets = current_offsets(p);
+                self.reuse.offsets.set(Some(PreparedOffsets {
+                    parameters,
+                    offsets,
+                }));
+                self.reuse.factors.set(None);
+                offsets
+            }
+        };
+        let current_bits = current.to_bits();
+        if let Some(prepared) = self.reuse.factors.get() {
+            if prepared.current == current_bits {
+                return prepared.factors;
+            }
+        }
+        let factors = current_factors(p, current, &offsets);
+        self.reuse.factors.set(Some(PreparedFactors {
+            current: current_bits,
+            factors,
+        }));
+        factors
+    }
+
     fn point(&self, vars: &Variables) -> Point {
         let v = vars.v;
         let derivative = self.velocity_derivative;
@@ -119,8 +222,8 @@ impl MrDamper {
                 let acceleration = derivative.unwrap_or((v - last.velocity) / h);
                 let raw = instantaneous_peak_velocity(displacement, v, acceleration);
                 let filter = if vars.filter {
-                    let wc = PeakVelocityFilter::angular_cutoff(vars.f_c);
-                    last.filter.advanced(wc, last.raw_peak_velocity, raw, h)
+                    self.filter_step(vars, h)
+                        .advance(&last.filter, last.raw_peak_velocity, raw)
                 } else {
                     PeakVelocityFilter::at_rest(raw)
                 };
@@ -145,7 +248,7 @@ impl MrDamper {
 
 /// How the point's peak velocity and force respond, at fixed discrete state.
 struct Sensitivity {
-    force: crate::physics::mr_damper::DamperForce,
+    force: DamperForce,
     /// `dv_m/dv` through the displacement, the acceleration and the filter.
     peak_velocity_dvelocity: f64,
     /// `dv_m/dt` at the point.
@@ -179,10 +282,7 @@ impl MrDamper {
                     1.0 / h
                 };
                 let end_weight = if vars.filter {
-                    PeakVelocityFilter::end_input_weight(
-                        PeakVelocityFilter::angular_cutoff(vars.f_c),
-                        h,
-                    )
+                    self.filter_step(vars, h).end_input_weight()
                 } else {
                     1.0
                 };
@@ -198,11 +298,12 @@ impl MrDamper {
         } else {
             (p.raw_peak_velocity, raw_rate)
         };
+        let parameters = parameters(vars);
         Sensitivity {
-            force: damper_force(
-                &parameters(vars),
+            force: damper_force_from_factors(
+                &parameters,
                 p.velocity,
-                vars.i,
+                &self.current_factors(&parameters, vars.i),
                 peak_velocity,
                 p.branch,
             ),
@@ -267,6 +368,7 @@ impl Model for MrDamper {
             last: None,
             velocity_derivative: None,
             current_derivative: None,
+            reuse: Reuse::default(),
         }
     }
 
@@ -293,10 +395,11 @@ impl Model for MrDamper {
         } else {
             p.raw_peak_velocity
         };
-        let force = damper_force(
-            &parameters(vars),
+        let parameters = parameters(vars);
+        let force = damper_force_values(
+            &parameters,
             p.velocity,
-            vars.i,
+            &self.current_factors(&parameters, vars.i),
             peak_velocity,
             p.branch,
         );

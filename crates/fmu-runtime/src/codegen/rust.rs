@@ -311,6 +311,8 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     calculated_struct(&mut s, decl);
     group_methods(&mut s, decl);
 
+    // A model without variables of some type gets accessors of a single arm.
+    writeln!(s, "#[allow(clippy::match_single_binding)]").unwrap();
     writeln!(s, "impl VariableStore for Variables {{").unwrap();
     writeln!(s, "    const TABLE: &'static [VariableInfo] = &VARIABLES;").unwrap();
     writeln!(s, "    type Calculated = Calculated;").unwrap();

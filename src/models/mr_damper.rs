@@ -26,8 +26,8 @@
 //!   rather than keeping a copy and checking that it still applies, which
 //!   costs about as much.
 
-use crate::fmi::model::{Events, Model, ModelInfo};
-use crate::fmi::state::{StateError, StateReader, StateWriter};
+use fmu_runtime::model::{Events, Model, ModelInfo};
+use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::{
     Branch, CurrentFactors, DamperForce, DamperParameters, current_factors, current_offsets,
     damper_force_from_factors, damper_force_values,
@@ -120,7 +120,7 @@ impl Clone for Reuse {
 
 /// The damper parameters as eqs. 1-5 use them.
 pub fn parameters(vars: &Variables) -> DamperParameters {
-    damper_parameters!(vars)
+    vars.damper_parameters().with_hysteresis(vars.hysteresis)
 }
 
 /// Integral of v over a step of length `h` from `v0` to `v1`: the trapezoid,
@@ -355,13 +355,7 @@ fn read_point(input: &mut StateReader) -> Result<Point, StateError> {
 
 impl Model for MrDamper {
     type Variables = Variables;
-    const INFO: ModelInfo = ModelInfo {
-        model_identifier: "MRDamper",
-        guid: GUID,
-        model_description_xml: MODEL_DESCRIPTION_XML,
-        documentation_html: DOCUMENTATION_HTML,
-        capabilities: declaration::CAPABILITIES,
-    };
+    const INFO: ModelInfo = declaration::INFO;
 
     fn new() -> Self {
         Self {

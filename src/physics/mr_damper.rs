@@ -96,6 +96,12 @@ impl DamperParameters {
         Self { k4: 0.0, ..self }
     }
 
+    /// These parameters with their hysteresis loop, or the mean model without it.
+    #[must_use]
+    pub fn with_hysteresis(self, hysteresis: bool) -> Self {
+        if hysteresis { self } else { self.mean() }
+    }
+
     /// The paper's symmetric reduction: no offsets, equal damping in compression and rebound.
     #[must_use]
     pub fn symmetric(self) -> Self {

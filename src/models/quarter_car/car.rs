@@ -45,7 +45,7 @@ fn control(vars: &Variables) -> Control {
 }
 
 fn damper(vars: &Variables) -> DamperParameters {
-    damper_parameters!(vars)
+    vars.damper_parameters().with_hysteresis(vars.hysteresis)
 }
 
 /// The car of the parameters in `vars`, with no road yet.

@@ -14,8 +14,8 @@ mod inputs;
 mod recorder;
 mod snapshot;
 
-use crate::fmi::model::{Events, Model, ModelInfo};
-use crate::fmi::state::{StateError, StateReader, StateWriter};
+use fmu_runtime::model::{Events, Model, ModelInfo};
+use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::Branch;
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
 use crate::solver::{Integrator, Tolerances, advance};
@@ -68,13 +68,7 @@ impl QuarterCarModel {
 
 impl Model for QuarterCarModel {
     type Variables = Variables;
-    const INFO: ModelInfo = ModelInfo {
-        model_identifier: "QuarterCar",
-        guid: GUID,
-        model_description_xml: MODEL_DESCRIPTION_XML,
-        documentation_html: DOCUMENTATION_HTML,
-        capabilities: declaration::CAPABILITIES,
-    };
+    const INFO: ModelInfo = declaration::INFO;
 
     fn new() -> Self {
         Self {

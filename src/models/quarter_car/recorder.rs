@@ -2,7 +2,7 @@
 //! extremes of the sprung acceleration, the mode switches and the last point.
 
 use super::energy::{EnergyLedger, powers};
-use crate::fmi::model::Events;
+use fmu_runtime::model::Events;
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
 use crate::solver::Observer;
 

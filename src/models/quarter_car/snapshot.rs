@@ -2,7 +2,7 @@
 //! variables), and its reading back with every value checked.
 
 use super::QuarterCarModel;
-use crate::fmi::state::{StateError, StateReader, StateWriter};
+use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::Branch;
 use crate::physics::quarter_car::{Mode, Side, State};
 use crate::solver::Integrator;

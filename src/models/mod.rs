@@ -1,6 +1,8 @@
 //! The FMUs this library exports. Each model is one file here plus its
 //! declaration in `modelDescription/`; the generated `models.rs` declares the
 //! files' modules and the registry `MODELS`, which instantiation searches by GUID.
+//!
+//! Conventions: docs/MODEL.md#mean-and-symmetric-models, docs/MODEL.md#k0.
 
 include!(concat!(env!("OUT_DIR"), "/models.rs"));
 

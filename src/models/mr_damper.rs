@@ -25,6 +25,9 @@
 //!   few arithmetic operations, which fmi2DoStep repeats after fmi2GetReal
 //!   rather than keeping a copy and checking that it still applies, which
 //!   costs about as much.
+//!
+//! Conventions: docs/MODEL.md#stroke-reconstruction, docs/MODEL.md#branch-deadband,
+//! docs/MODEL.md#filter-start, docs/MODEL.md#initial-branch.
 
 use fmu_runtime::model::{Events, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};

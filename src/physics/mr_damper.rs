@@ -1,6 +1,6 @@
 //! Force of the asymmetric hysteretic MR damper: eqs. 1-5 of Wang, Ma, Rakheja and Su,
-//! "Semi-active control study of asymmetric MR-damper in vehicle suspension", read as the
-//! project's model notes fix them.
+//! "Semi-active control study of asymmetric MR-damper in vehicle suspension", read as
+//! docs/MODEL.md fixes them.
 //!
 //! Sign convention: a positive velocity is compression, and away from the narrow transition
 //! the force has the sign of the velocity. The hysteresis branch comes from the sign of the
@@ -19,6 +19,9 @@
 //!   (`dforce_dvelocity` of order `f_t a0 / 2`).
 //! - Below about -0.072 A the current factor of eq. 3 turns negative, and with it `f_t`;
 //!   negative currents are outside the model.
+//!
+//! Conventions: docs/MODEL.md#hysteresis-sign, docs/MODEL.md#tanh-form, docs/MODEL.md#k0,
+//! docs/MODEL.md#current-factor-at-zero-current, docs/MODEL.md#velocity-zero-is-compression.
 
 /// The exponential of eqs. 1-5, in one place, so that a different implementation would
 /// replace it everywhere at once. A force evaluation takes four: two of the current (the
@@ -303,7 +306,7 @@ pub fn transition_force(p: &DamperParameters, current: f64, peak_velocity: f64) 
     transition_force_with_partials(p, &factors_for(p, current), peak_velocity).value
 }
 
-/// Eq. 2: the hysteresis velocity `v_h`, m/s, with the branch sign of the model notes.
+/// Eq. 2: the hysteresis velocity `v_h`, m/s, with the branch sign of docs/MODEL.md#hysteresis-sign.
 pub fn hysteresis_velocity(
     p: &DamperParameters,
     current: f64,

@@ -5,6 +5,8 @@
 //! strokes of a suspension it fluctuates within each cycle, which the filter removes. The
 //! filter has unit DC gain and, being critically damped, a non-negative impulse response, so
 //! a non-negative input gives a non-negative `v_m` from a state at rest.
+//!
+//! Conventions: docs/MODEL.md#peak-velocity-clamp, docs/MODEL.md#filter-update.
 
 /// Eq. 6: the peak velocity `sqrt(v^2 - x a)` of a harmonic stroke through `(x, v, a)`.
 ///

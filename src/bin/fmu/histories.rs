@@ -1,6 +1,8 @@
 //! Figs. 5-8 experiment: the skyhook quarter car at the paper's conditions
 //! (2.5 Hz, 2.5 cm sine road) as declared and with one parameter changed, and
 //! the measures over the last cycles of each run (the cycles the figures show).
+//!
+//! Definitions: docs/MODEL.md#mean-and-symmetric-models.
 
 use crate::measure::{
     Window, harmonic, mean, peak_to_peak_samples, peak_to_peak_solver, share, std_dev, switches,

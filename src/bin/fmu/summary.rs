@@ -2,6 +2,8 @@
 //! measured, its resonance and transmissibility tables, the unsteady and the
 //! long runs, how much the spikes weigh, and the Figs. 5-8 measures. The
 //! claims section is in `claims_section`, the console lines in `console`.
+//!
+//! Definitions: docs/MODEL.md#transmissibility-fig-9.
 
 mod claims_section;
 pub mod console;

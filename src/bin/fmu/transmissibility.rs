@@ -1,6 +1,8 @@
 //! Fig. 9 experiment: QuarterCar.fmu on its built-in sine road, swept over the
 //! road frequency under three controllers and two amplitudes in parallel (one
 //! FMU instance per run), and the transmissibility each run measures.
+//!
+//! Definitions: docs/MODEL.md#transmissibility-fig-9.
 
 use crate::measure::{
     Window, harmonic, mean, peak_to_peak_solver, range, relative_change, switches,

@@ -6,6 +6,8 @@
 //! built from the variables, the road inputs between communication points, the
 //! recording along a step, the energy ledger, the outputs' derivatives and the
 //! saved state each have a file of their own.
+//!
+//! Conventions: docs/MODEL.md#filter-start, docs/MODEL.md#initial-branch.
 
 mod car;
 mod derivatives;

@@ -1,5 +1,7 @@
 //! The control law (skyhook on-off, eq. 8, or a constant passive current) and
 //! the damper force it gives on either side of `v = 0`.
+//!
+//! Conventions: docs/MODEL.md#skyhook-switch, docs/MODEL.md#passive-control.
 
 use super::index::*;
 use super::{QuarterCar, Side, State};

@@ -2,7 +2,7 @@
 //! suspension damper, skyhook on-off control (eq. 8) or a constant current,
 //! written as a hybrid system for the solver.
 //!
-//! Signs (model notes): displacements from static equilibrium, up positive;
+//! Signs (docs/MODEL.md#quarter-car-signs): displacements from static equilibrium, up positive;
 //! the damper's relative velocity `v = v_u - v_s` is positive in compression
 //! and its force `f` acts with `+f` on the sprung and `-f` on the unsprung
 //! mass, so it dissipates:
@@ -26,6 +26,8 @@
 //! This file holds the car and its parameters; the road, the control law, the
 //! equations of motion (with the solver's interface), the modes, the outputs at
 //! a point and their sensitivities each have a file of their own.
+//!
+//! Conventions: docs/MODEL.md#quarter-car-signs.
 
 mod control;
 mod dynamics;

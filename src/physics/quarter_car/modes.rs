@@ -1,5 +1,8 @@
 //! The hybrid modes (hysteresis branch, skyhook side, Filippov lock), their
 //! switch functions and the switches between them.
+//!
+//! Conventions: docs/MODEL.md#branch-relay, docs/MODEL.md#skyhook-switch,
+//! docs/MODEL.md#sliding-lock.
 
 use super::control::Forces;
 use super::index::*;

@@ -1,4 +1,4 @@
+//! Generates the model code: modelDescription/*.toml -> XML, GUID, docs, Rust; src/models/ -> registry.
 fn main() {
-    // modelDescription/*.toml -> modelDescription.xml, GUID, docs, Rust; src/models/ -> registry
     fmu_runtime::codegen::generate(&fmu_runtime::codegen::Layout::default());
 }

@@ -33,7 +33,7 @@ pub enum Initial {
     Calculated,
 }
 
-/// One row of the generated variable table (see build/codegen.rs).
+/// One row of the generated variable table (see codegen/rust.rs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VariableInfo {
     pub name: &'static str,

@@ -25,9 +25,11 @@ mkdir -p "$out"
 
 cargo build --release --lib --quiet
 lib=target/release/libmr_suspension.so
-# The header and the model descriptions the build script wrote with it.
+# The header (fmu-runtime's build script) and the model descriptions (the
+# model crate's build script) written with this library.
 header=$(ls -t target/release/build/fmu-runtime-*/out/fmu_runtime_fmi2.h | head -n 1)
-gen=$(dirname "$header")
+include=$(dirname "$header")
+gen=$(dirname "$(ls -t target/release/build/mr-suspension-fmu-*/out/MRDamper.xml | head -n 1)")
 guid() { sed -n 's/.*<fmiModelDescription[^>]* guid="\([^"]*\)".*/\1/p' "$gen/$1.xml"; }
 damper=$(guid MRDamper)
 car=$(guid QuarterCar)
@@ -37,7 +39,7 @@ done
 
 compile() { # output, extra flags..., library directory last
   local exe=$1 dir=${!#}
-  gcc -std=c11 -Wall -Wextra -Werror -O1 -g "${@:2:$#-2}" -I "$gen" tests/c/memory_check.c -o "$exe" \
+  gcc -std=c11 -Wall -Wextra -Werror -O1 -g "${@:2:$#-2}" -I "$include" tests/c/memory_check.c -o "$exe" \
     -L "$dir" -lmr_suspension -Wl,-rpath,"$(realpath "$dir")" -Wl,--disable-new-dtags -lm
 }
 

@@ -1,5 +1,6 @@
-//! Random FMI 2.0 call sequences, legal and illegal, against both FMUs through
-//! their C ABI, each status checked against an independent reference model.
+//! Random FMI 2.0 call sequences, legal and illegal, against every FMU of the
+//! registry (`mr_suspension::models::MODELS`) through the C ABI, each status
+//! checked against an independent reference model.
 //!
 //! The reference model (`Reference` below) knows only what an importer knows:
 //! the modelDescription.xml (parsed here, not taken from the runtime's table)
@@ -8,12 +9,16 @@
 //! which state), section 2.1.3 (an fmi2Error leaves the instance in the Error
 //! state; fmi2Reset, fmi2SetFMUstate and fmi2FreeInstance leave it), and the
 //! "FMI behaviour", "Range of validity" and "Physical input" sections of
-//! modelDescription/<Model>.html. It predicts the status of every call and the
-//! state it leaves the instance in; it does not compute physics. A call that
-//! computes (a getter with a recalculation, fmi2ExitInitializationMode,
-//! fmi2DoStep) may also fail for a physical reason where the documentation
-//! says it may (a non-finite result, a failed solver step); the FMU must then
-//! say so with one of the documented messages, and the model follows it.
+//! modelDescription/<Model>.html, as the `[testing]` table of the model's
+//! declaration states those the interface does not (the parameter values
+//! fmi2ExitInitializationMode refuses, the largest communication step, the
+//! documented failures; tests/common/declaration.rs). It predicts the status
+//! of every call and the state it leaves the instance in; it does not compute
+//! physics. A call that computes (a getter with a recalculation,
+//! fmi2ExitInitializationMode, fmi2DoStep) may also fail for a physical reason
+//! where the documentation says it may (a non-finite result, a failed solver
+//! step); the FMU must then say so with one of the documented messages, and
+//! the model follows it.
 //!
 //! Besides the statuses, every call is checked for: no panic caught inside the
 //! FMU (its "internal error (panic" message), every message logged with the
@@ -22,22 +27,23 @@
 //! watchdog fails the test if a case hangs). After each sequence the instance
 //! is recovered (fmi2Reset, or free and a new instance), its state must
 //! survive a serialize/deserialize round trip (which refuses non-finite
-//! Reals), and a short normal run must give bit for bit the numbers of a fresh
-//! instance.
+//! Reals), and a short normal run (the inputs as the declaration's drive says)
+//! must give bit for bit the numbers of a fresh instance.
 //!
-//! Environment: FUZZ_CASES (sequences per FMU, default 500), FUZZ_SEED (a
-//! number; default fixed, so the default run is reproducible), FUZZ_MAX_CALLS
-//! (operations per sequence, at most; default 160), FUZZ_TIMEOUT_S (the
-//! watchdog, default 600). FUZZ_TRACE=1 prints every sequence.
+//! Each FMU is fuzzed on its own thread. Environment: FUZZ_CASES (sequences
+//! per FMU, default 500), FUZZ_SEED (a number; default fixed, so the default
+//! run is reproducible), FUZZ_MAX_CALLS (operations per sequence, at most;
+//! default 160), FUZZ_TIMEOUT_S (the watchdog, default 600). FUZZ_TRACE=1
+//! prints every sequence.
 
 mod common;
 
 use common::*;
-use mr_suspension::models::{mr_damper, quarter_car};
+use mr_suspension::models::MODELS;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use std::cell::Cell;
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::{Mutex, OnceLock, mpsc};
@@ -190,125 +196,94 @@ impl Description {
     }
 }
 
-// ---- the two FMUs ------------------------------------------------------------------------
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Fmu {
-    Damper,
-    Car,
-}
+// ---- the FMUs of the registry ------------------------------------------------------------
 
 struct Spec {
-    fmu: Fmu,
+    /// Position of the model in `MODELS`.
+    index: usize,
+    /// The model and its declaration's `[testing]` facts: what the interface
+    /// does not state but the documentation does.
+    model: &'static Declared,
     desc: Description,
     /// Values that are physically sensible for each settable Real and Integer
     /// (by name), including the documented bad ones that only
     /// fmi2ExitInitializationMode refuses (a zero mass, a0 = 0, f_c = 0).
     legal: HashMap<String, Vec<f64>>,
-    /// Communication step sizes for the legal steps.
-    steps: Vec<f64>,
-    /// Start times for fmi2SetupExperiment.
-    starts: Vec<f64>,
-    /// An absurd value for a variable without a declared bound.
-    huge: f64,
+    /// The normal run of a fresh instance (`fresh_run`).
+    fresh: OnceLock<Vec<Vec<u64>>>,
 }
 
 impl Spec {
-    fn get(fmu: Fmu) -> &'static Spec {
-        static DAMPER: OnceLock<Spec> = OnceLock::new();
-        static CAR: OnceLock<Spec> = OnceLock::new();
-        match fmu {
-            Fmu::Damper => DAMPER.get_or_init(|| Spec::new(fmu)),
-            Fmu::Car => CAR.get_or_init(|| Spec::new(fmu)),
+    fn all() -> &'static [Spec] {
+        static SPECS: OnceLock<Vec<Spec>> = OnceLock::new();
+        SPECS.get_or_init(|| models().iter().enumerate().map(Spec::new).collect())
+    }
+
+    fn get(index: usize) -> &'static Spec {
+        &Self::all()[index]
+    }
+
+    fn new((index, model): (usize, &'static Declared)) -> Self {
+        let desc = Description::parse(model.model.info.model_description_xml);
+        let testing = &model.testing;
+        assert!(
+            testing.failures.len() < PHYSICAL_KINDS,
+            "{}: too many kinds of failure to count",
+            model.identifier()
+        );
+        // Listed values, or the start value, half and one and a half of it,
+        // within the declared range.
+        let legal = desc
+            .vars
+            .iter()
+            .filter(|v| {
+                matches!(v.kind, Kind::Real | Kind::Integer)
+                    && matches!(v.causality.as_str(), "parameter" | "input")
+            })
+            .filter_map(|v| {
+                let values = match testing.values.get(&v.name) {
+                    Some(listed) => listed.clone(),
+                    None => {
+                        let start = v.start?;
+                        [start, 0.5 * start, 1.5 * start]
+                            .iter()
+                            .map(|x| x.clamp(v.min, v.max))
+                            .collect()
+                    }
+                };
+                Some((v.name.clone(), values))
+            })
+            .collect();
+        Self {
+            index,
+            model,
+            desc,
+            legal,
+            fresh: OnceLock::new(),
         }
     }
 
-    fn new(fmu: Fmu) -> Self {
-        let xml = match fmu {
-            Fmu::Damper => mr_damper::MODEL_DESCRIPTION_XML,
-            Fmu::Car => quarter_car::MODEL_DESCRIPTION_XML,
-        };
-        let desc = Description::parse(xml);
-        let mut legal: HashMap<String, Vec<f64>> = HashMap::new();
-        let mut put = |names: &[&str], values: &[f64]| {
-            for n in names {
-                legal.insert(n.to_string(), values.to_vec());
-            }
-        };
-        // The damper parameters both FMUs share.
-        put(&["a0"], &[0.0, 650.0, 1300.0, 2600.0]);
-        put(&["f_c"], &[0.0, 0.25, 5.0]);
-        put(&["k4"], &[0.0, 0.095, 0.2]);
-        put(&["k5"], &[0.0, 0.65]);
-        put(&["k6"], &[0.0, 0.12]);
-        put(&["f0"], &[0.0, 17.9, 30.0]);
-        put(&["k1c"], &[0.0, 2.5]);
-        put(&["k1e"], &[0.0, 5.2]);
-        for (name, start) in [
-            ("a1", 1.75),
-            ("a2", 2.85),
-            ("a3", 1.55),
-            ("a4", 4.6),
-            ("I0", 0.05),
-            ("I1", -0.08),
-            ("k0", 112.5),
-            ("k2", 19.4),
-            ("k3", 2.9),
-        ] {
-            put(&[name], &[start, 0.5 * start, 1.5 * start]);
-        }
-        let (steps, starts) = match fmu {
-            Fmu::Damper => {
-                put(&["v"], &[0.0, 0.05, -0.05, 0.3, -0.3, 1.0, -1.0]);
-                put(&["i"], &[0.0, 0.5, 1.0, 1.5, 2.0]);
-                put(&["branch_deadband"], &[0.0, 1e-4, 1e-2]);
-                put(&["x_start"], &[0.0, 5e-3, -5e-3]);
-                (
-                    vec![1e-3, 2.5e-4, 1e-2, 4e-2, 1e-5],
-                    vec![0.0, 1.5, -3.0, 1e9],
-                )
-            }
-            Fmu::Car => {
-                put(&["x_r"], &[0.0, 0.01, -0.01, 0.05]);
-                put(&["v_r"], &[0.0, 0.1, -0.1, 0.5]);
-                put(&["m_s"], &[0.0, 150.0, 288.9, 400.0]);
-                put(&["m_u"], &[0.0, 28.6, 50.0]);
-                put(&["k_s"], &[0.0, 10000.0, 19960.0]);
-                put(&["k_t"], &[0.0, 155900.0, 300000.0]);
-                put(&["c_t"], &[0.0, 100.0, 500.0]);
-                put(&["v_m_start"], &[0.0, 0.2]);
-                put(&["control"], &[0.0, 1.0]);
-                put(&["i_passive"], &[0.0, 0.5, 2.0]);
-                put(&["k_sky"], &[0.0, 7.0, 20.0]);
-                put(&["i_max"], &[0.0, 1.0, 2.0]);
-                put(&["road_amplitude"], &[0.0, 0.0125, 0.025, -0.01]);
-                put(&["road_frequency"], &[0.0, 1.2, 10.0]);
-                put(&["x_s_start", "x_u_start"], &[0.0, 0.01, -0.01]);
-                put(&["v_s_start", "v_u_start"], &[0.0, 0.1]);
-                put(&["tolerance"], &[1e-6, 1e-4, 1e-8, 0.1]);
-                put(&["max_internal_step"], &[0.005, 1e-3, 1e-4]);
-                (vec![1e-3, 2.5e-4, 1e-2, 4e-2], vec![0.0, 0.5, 100.0])
-            }
-        };
-        Self {
-            fmu,
-            desc,
-            legal,
-            steps,
-            starts,
-            huge: match fmu {
-                Fmu::Damper => 1e6,
-                Fmu::Car => 1e3,
-            },
-        }
+    fn name(&self) -> &'static str {
+        self.model.identifier()
     }
 
     fn guid(&self) -> &str {
         &self.desc.guid
     }
 
+    /// Communication step sizes for the legal steps.
+    fn steps(&self) -> &[f64] {
+        &self.model.testing.step_sizes
+    }
+
+    /// Start times for fmi2SetupExperiment.
+    fn starts(&self) -> &[f64] {
+        &self.model.testing.start_times
+    }
+
     /// The value of a `Val` pick for variable `v`.
     fn value(&self, v: &Var, pick: Val) -> f64 {
+        let huge = self.model.testing.huge;
         let legal = self
             .legal
             .get(&v.name)
@@ -327,44 +302,53 @@ impl Spec {
                 }
             }
             // Legal but absurd: the physics decides (documented failures only).
-            Val::BelowMin => -self.huge,
+            Val::BelowMin => -huge,
             Val::AboveMax if v.max.is_finite() => v.max + 0.5 * v.max.abs().max(1.0),
-            Val::AboveMax | Val::Huge => self.huge,
+            Val::AboveMax | Val::Huge => huge,
         }
     }
 
     /// The documented checks of fmi2ExitInitializationMode (the html's "FMI
-    /// behaviour" and "Physical input" sections): Ok or why not.
+    /// behaviour" and "Physical input" sections, as the declaration's
+    /// `refused_at_exit` states them): Ok or why not.
     fn exit_check(&self, values: &HashMap<(Kind, u32), f64>) -> bool {
         let get = |name: &str| {
             let v = self.desc.named(name);
             values[&(v.kind, v.vr)]
         };
-        match self.fmu {
-            Fmu::Damper => !(get("filter") != 0.0 && get("f_c") <= 0.0) && get("a0") > 0.0,
-            Fmu::Car => ["m_s", "m_u", "k_s", "k_t", "f_c", "a0"]
-                .iter()
-                .all(|n| get(n) > 0.0),
+        self.model.testing.refused_at_exit.iter().all(|r| {
+            let applies = r.when.as_ref().is_none_or(|flag| get(flag) != 0.0);
+            !(applies && get(&r.parameter) <= r.at_most)
+        })
+    }
+
+    /// Which documented physical failure of a computing call `message` is, if
+    /// any: 0 a non-finite result, k > 0 the declaration's k-th failure.
+    fn physical_kind(&self, message: &str) -> Option<usize> {
+        if message.contains("computed a non-finite") {
+            return Some(0);
         }
+        self.model
+            .testing
+            .failures
+            .iter()
+            .position(|f| message.contains(&f.message))
+            .map(|k| k + 1)
     }
 
     /// The documented messages of a physical failure of a computing call.
     fn physical(&self, message: &str) -> bool {
-        message.contains("computed a non-finite")
-            || (self.fmu == Fmu::Car
-                && (message.contains("step size fell to")
-                    || message.contains("events at t =")
-                    || message.contains("internal steps")))
+        self.physical_kind(message).is_some()
     }
 
-    /// The largest communication step the documentation allows (QuarterCar:
-    /// 10^5 internal steps of max_internal_step).
+    /// The largest communication step the documentation allows (the
+    /// declaration's `largest_step`).
     fn step_limit(&self, values: &HashMap<(Kind, u32), f64>) -> f64 {
-        match self.fmu {
-            Fmu::Damper => f64::INFINITY,
-            Fmu::Car => {
-                let v = self.desc.named("max_internal_step");
-                1e5 * values[&(v.kind, v.vr)]
+        match &self.model.testing.largest_step {
+            None => f64::INFINITY,
+            Some(limit) => {
+                let v = self.desc.named(&limit.parameter);
+                limit.times * values[&(v.kind, v.vr)]
             }
         }
     }
@@ -724,16 +708,20 @@ struct Counters {
     calls: u64,
     statuses: [u64; 5],
     physical: u64,
-    /// The physical failures by kind: non-finite result, step-size
-    /// underflow, too many internal steps, too many events at one instant.
-    physical_kinds: [u64; 4],
+    /// The physical failures by kind: a non-finite result, then the
+    /// declaration's failures in order (`Spec::physical_kind`).
+    physical_kinds: [u64; PHYSICAL_KINDS],
     cases: u64,
     /// The slowest single call, in microseconds.
     slowest_us: u64,
 }
 
-/// The call under way, for the watchdog's report.
-static NOW: Mutex<String> = Mutex::new(String::new());
+/// Kinds of physical failure a model may have, at most.
+const PHYSICAL_KINDS: usize = 8;
+
+/// The call under way in each model's fuzzer (by `Spec::index`), for the
+/// watchdog's report.
+static NOW: Mutex<BTreeMap<usize, String>> = Mutex::new(BTreeMap::new());
 
 thread_local! {
     static COUNTERS: Cell<Counters> = Cell::new(Counters::default());
@@ -761,7 +749,7 @@ struct Harness {
     slots: [Option<(*mut c_void, Snapshot)>; 3],
     /// Serialized states of this FMU (they stay valid across instances).
     pool: Vec<Saved>,
-    /// A serialized state of the other FMU.
+    /// A serialized state of another model.
     foreign: Vec<u8>,
     trace: Vec<String>,
 }
@@ -778,11 +766,9 @@ fn new_sim(spec: &Spec, name: &str) -> Sim {
     .unwrap_or_else(|log| panic!("fmi2Instantiate: {log:?}"))
 }
 
-fn name_of(fmu: Fmu) -> &'static str {
-    match fmu {
-        Fmu::Damper => "fuzzed-damper",
-        Fmu::Car => "fuzzed-car",
-    }
+/// The name of the fuzzed instance of a model.
+fn name_of(spec: &Spec) -> String {
+    format!("fuzzed-{}", spec.name())
 }
 
 /// What the reference model predicts for one call.
@@ -797,7 +783,7 @@ impl Harness {
     fn new(spec: &'static Spec, foreign: Vec<u8>) -> Self {
         Self {
             spec,
-            sim: new_sim(spec, name_of(spec.fmu)),
+            sim: new_sim(spec, &name_of(spec)),
             model: Snapshot::fresh(spec),
             slots: [None, None, None],
             pool: Vec::new(),
@@ -809,8 +795,8 @@ impl Harness {
     fn fail(&self, why: String) -> TestCaseError {
         let tail: Vec<&String> = self.trace.iter().rev().take(25).collect();
         TestCaseError::fail(format!(
-            "{:?}: {why}\nlast calls (newest first):\n  {}",
-            self.spec.fmu,
+            "{}: {why}\nlast calls (newest first):\n  {}",
+            self.spec.name(),
             tail.iter()
                 .map(|s| s.as_str())
                 .collect::<Vec<_>>()
@@ -827,7 +813,7 @@ impl Harness {
         make: impl FnOnce(&mut Sim) -> Status,
     ) -> Result<Status, TestCaseError> {
         self.sim.log.take();
-        *NOW.lock().unwrap() = format!(
+        let now = format!(
             "{function}, model state {:?}, t = {}, last calls:\n  {}",
             self.model.st,
             self.model.time,
@@ -839,6 +825,7 @@ impl Harness {
                 .collect::<Vec<_>>()
                 .join("\n  ")
         );
+        NOW.lock().unwrap().insert(self.spec.index, now);
         let started = Instant::now();
         let status = make(&mut self.sim);
         let took = started.elapsed();
@@ -886,15 +873,7 @@ impl Harness {
         if status == ERROR {
             if expect == Expect::OkOrPhysical {
                 let text: String = errors.iter().map(|e| e.message.as_str()).collect();
-                let kind = [
-                    "non-finite",
-                    "step size fell",
-                    "internal steps",
-                    "events at t =",
-                ]
-                .iter()
-                .position(|k| text.contains(k))
-                .unwrap_or(0);
+                let kind = self.spec.physical_kind(&text).unwrap_or(0);
                 count(|n| {
                     n.physical += 1;
                     n.physical_kinds[kind] += 1;
@@ -1040,7 +1019,7 @@ impl Harness {
                 stop,
             } => {
                 let start = match start {
-                    Val::Legal(k) => self.spec.starts[k % self.spec.starts.len()],
+                    Val::Legal(k) => self.spec.starts()[k % self.spec.starts().len()],
                     Val::Nan => f64::NAN,
                     Val::Inf => f64::INFINITY,
                     _ => 0.0,
@@ -1213,7 +1192,7 @@ impl Harness {
                     TimePick::Nan => f64::NAN,
                     TimePick::Inf => f64::INFINITY,
                 };
-                let legal = |k: usize| self.spec.steps[k % self.spec.steps.len()];
+                let legal = |k: usize| self.spec.steps()[k % self.spec.steps().len()];
                 let h = match step {
                     StepPick::Legal(k) => legal(*k),
                     StepPick::ToStop => match self.model.stop {
@@ -1235,7 +1214,7 @@ impl Harness {
                 self.step(t, h, *flag)?;
             }
             Op::Advance(inputs, h) => {
-                let h = self.spec.steps[h % self.spec.steps.len()];
+                let h = self.spec.steps()[h % self.spec.steps().len()];
                 let mut pairs = Vec::new();
                 for (v, &k) in self
                     .spec
@@ -1629,7 +1608,7 @@ impl Harness {
     }
 
     fn reinstantiate(&mut self) {
-        self.sim = new_sim(self.spec, name_of(self.spec.fmu));
+        self.sim = new_sim(self.spec, &name_of(self.spec));
         count(|n| n.calls += 2);
         self.trace.push("fmi2FreeInstance + fmi2Instantiate".into());
         self.model = Snapshot::fresh(self.spec);
@@ -2101,30 +2080,26 @@ fn all_values(spec: &Spec, sim: &mut Sim) -> Vec<u64> {
         .collect()
 }
 
-/// A short legal run from Instantiated: every value at every point, and the
-/// number of calls made.
+/// A short legal run from Instantiated, the inputs driven as the declaration's
+/// `[testing]` drive says: every value at every point, and the number of
+/// calls made.
 fn normal_run(spec: &Spec, sim: &mut Sim) -> (Vec<Vec<u64>>, u64) {
-    let first = match spec.fmu {
-        Fmu::Damper => spec.desc.named("v").vr,
-        Fmu::Car => spec.desc.named("road_amplitude").vr,
-    };
+    let drive = &spec.model.testing.drive;
+    let inputs: Vec<u32> = drive.iter().map(|d| spec.desc.named(&d.input).vr).collect();
+    let at = |t: f64| drive.iter().map(|d| d.at(t)).collect::<Vec<f64>>();
     let mut calls = 0;
     let mut must = |s: Status, what: &str| {
         calls += 1;
         assert_eq!(s, OK, "{what}");
     };
-    must(sim.set_real(&[first], &[0.02]), "set");
     must(sim.setup(0.0, Some(0.02)), "setup");
     must(sim.enter(), "enter");
+    must(sim.set_real(&inputs, &at(0.0)), "inputs");
     must(sim.exit(), "exit");
-    let input = spec.desc.of(Kind::Real)[0].vr;
     let mut rows = Vec::new();
     let mut t = 0.0;
-    for k in 0..10 {
-        must(
-            sim.set_real(&[input], &[0.01 * (k as f64 * 0.7).sin()]),
-            "input",
-        );
+    for _ in 0..10 {
+        must(sim.set_real(&inputs, &at(t)), "inputs");
         rows.push(all_values(spec, sim));
         must(sim.step(t, 1e-3), "step");
         t += 1e-3;
@@ -2135,23 +2110,30 @@ fn normal_run(spec: &Spec, sim: &mut Sim) -> (Vec<Vec<u64>>, u64) {
 }
 
 fn fresh_run(spec: &'static Spec) -> &'static Vec<Vec<u64>> {
-    static DAMPER: OnceLock<Vec<Vec<u64>>> = OnceLock::new();
-    static CAR: OnceLock<Vec<Vec<u64>>> = OnceLock::new();
-    let cell = match spec.fmu {
-        Fmu::Damper => &DAMPER,
-        Fmu::Car => &CAR,
-    };
-    cell.get_or_init(|| normal_run(spec, &mut new_sim(spec, "fresh")).0)
+    spec.fresh
+        .get_or_init(|| normal_run(spec, &mut new_sim(spec, "fresh")).0)
 }
 
-/// A serialized state of `fmu` just after initialization.
-fn serialized(fmu: Fmu) -> Vec<u8> {
-    let spec = Spec::get(fmu);
+/// A serialized state of the model `index` of `MODELS` just after initialization.
+fn serialized(index: usize) -> Vec<u8> {
+    let spec = Spec::get(index);
     let mut sim = new_sim(spec, "donor");
     assert_eq!(sim.setup(0.0, None), OK);
     assert_eq!(sim.enter(), OK);
     assert_eq!(sim.exit(), OK);
     sim.state_bytes()
+}
+
+/// A serialized state of a model other than `index`: the next one of
+/// `MODELS`, or with only one model its own state under another GUID.
+fn foreign_state(index: usize) -> Vec<u8> {
+    let other = (index + 1) % MODELS.len();
+    let mut bytes = serialized(other);
+    if other == index {
+        let hex = state_code_offset(&bytes) - 2; // the last GUID digit, before "}"
+        bytes[hex] = if bytes[hex] == b'0' { b'1' } else { b'0' };
+    }
+    bytes
 }
 
 fn env_number(name: &str, default: u64) -> u64 {
@@ -2161,19 +2143,17 @@ fn env_number(name: &str, default: u64) -> u64 {
         .unwrap_or(default)
 }
 
-fn fuzz(fmu: Fmu) {
+/// Fuzzes the model `index` of `MODELS`: its summary, or why it failed.
+fn fuzz(index: usize) -> Result<String, String> {
     let started = Instant::now();
     let cases = env_number("FUZZ_CASES", 500) as u32;
     let seed = env_number("FUZZ_SEED", 0x4d52_4655_5a5a);
     let max_ops = env_number("FUZZ_MAX_CALLS", 160) as usize;
-    let other = match fmu {
-        Fmu::Damper => Fmu::Car,
-        Fmu::Car => Fmu::Damper,
-    };
-    let foreign = serialized(other);
+    let spec = Spec::get(index);
+    let name = spec.name();
+    let foreign = foreign_state(index);
     let (done_tx, done_rx) = mpsc::channel();
     let worker = std::thread::spawn(move || {
-        let spec = Spec::get(fmu);
         let config = Config {
             cases,
             max_shrink_iters: 200,
@@ -2182,7 +2162,7 @@ fn fuzz(fmu: Fmu) {
         };
         let mut seed_bytes = [0u8; 32];
         seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
-        seed_bytes[8] = fmu as u8;
+        seed_bytes[8] = index as u8;
         let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes);
         let mut runner = TestRunner::new_with_rng(config, rng);
         let directed = prop::bool::weighted(0.8);
@@ -2211,42 +2191,56 @@ fn fuzz(fmu: Fmu) {
     // A watchdog: a hanging call fails the test instead of blocking CI.
     let limit = Duration::from_secs(env_number("FUZZ_TIMEOUT_S", 600));
     if done_rx.recv_timeout(limit).is_err() {
-        panic!(
-            "{fmu:?}: the fuzzer did not finish within {limit:?}: a call hangs: {}",
-            NOW.lock().unwrap()
-        );
+        return Err(format!(
+            "{name}: the fuzzer did not finish within {limit:?}: a call hangs: {}",
+            NOW.lock().unwrap().get(&index).cloned().unwrap_or_default()
+        ));
     }
     let (result, n) = worker.join().expect("the fuzzer thread");
     if let Err(e) = result {
-        panic!("{e}");
+        return Err(format!("{name}: {e}"));
     }
     let [ok, warning, discard, error, fatal] = n.statuses;
+    let kinds: String = std::iter::once("non-finite results")
+        .chain(
+            spec.model
+                .testing
+                .failures
+                .iter()
+                .map(|f| f.summary.as_str()),
+        )
+        .zip(n.physical_kinds)
+        .map(|(what, k)| format!("{k} {what}"))
+        .collect::<Vec<_>>()
+        .join(", ");
     let summary = format!(
-        "fuzz {fmu:?} (FUZZ_SEED={seed}, FUZZ_CASES={cases}, FUZZ_MAX_CALLS={max_ops}): {} sequences, {} C calls: {ok} fmi2OK, {warning} fmi2Warning, {discard} fmi2Discard, {error} fmi2Error ({} of them physical: {} non-finite results, {} step-size underflows, {} with too many internal steps, {} with too many events), {fatal} fmi2Fatal; slowest call {:.1} ms; {:.1} s in all",
+        "fuzz {name} (FUZZ_SEED={seed}, FUZZ_CASES={cases}, FUZZ_MAX_CALLS={max_ops}): {} sequences, {} C calls: {ok} fmi2OK, {warning} fmi2Warning, {discard} fmi2Discard, {error} fmi2Error ({} of them physical: {kinds}), {fatal} fmi2Fatal; slowest call {:.1} ms; {:.1} s in all",
         n.cases,
         n.calls,
         n.physical,
-        n.physical_kinds[0],
-        n.physical_kinds[1],
-        n.physical_kinds[2],
-        n.physical_kinds[3],
         n.slowest_us as f64 * 1e-3,
         started.elapsed().as_secs_f64()
     );
     eprintln!("{summary}");
     // ./test.sh prints this after cargo test (which hides a passing test's output).
-    let file = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-{fmu:?}.txt"));
-    std::fs::write(file, summary + "\n").expect("writing the fuzz summary");
+    let file = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-{name}.txt"));
+    std::fs::write(file, summary.clone() + "\n").expect("writing the fuzz summary");
+    Ok(summary)
 }
 
+/// Every model of the registry, each on its own thread.
 #[test]
-fn fuzz_mr_damper_against_the_reference_model() {
-    fuzz(Fmu::Damper);
-}
-
-#[test]
-fn fuzz_quarter_car_against_the_reference_model() {
-    fuzz(Fmu::Car);
+fn fuzz_every_model_against_the_reference_model() {
+    assert!(!MODELS.is_empty());
+    let failures: Vec<String> = std::thread::scope(|scope| {
+        let runs: Vec<_> = (0..MODELS.len())
+            .map(|index| scope.spawn(move || fuzz(index)))
+            .collect();
+        runs.into_iter()
+            .filter_map(|run| run.join().expect("a fuzzer").err())
+            .collect()
+    });
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
 /// The reference model's table is the standard's, independently of the
@@ -2266,10 +2260,18 @@ fn reference_table_rows() {
     ] {
         assert!(!allowed("fmi2CancelStep", s));
     }
-    let spec = Spec::get(Fmu::Car);
-    let v_r = spec.desc.named("v_r");
-    let m_s = spec.desc.named("m_s");
-    assert!(settable(v_r, StepComplete) && !settable(m_s, StepComplete));
-    assert!(settable(m_s, InitializationMode) && settable(m_s, Instantiated));
-    assert!(!settable(spec.desc.named("x_s"), Instantiated));
+    // An input, a fixed parameter and an output of every model.
+    for spec in Spec::all() {
+        let desc = &spec.desc;
+        let input = desc.first("input");
+        let fixed = desc
+            .vars
+            .iter()
+            .find(|v| v.causality == "parameter" && v.variability == "fixed")
+            .expect("a fixed parameter");
+        let output = desc.first("output");
+        assert!(settable(input, StepComplete) && !settable(fixed, StepComplete));
+        assert!(settable(fixed, InitializationMode) && settable(fixed, Instantiated));
+        assert!(!settable(output, Instantiated));
+    }
 }

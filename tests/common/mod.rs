@@ -1,11 +1,16 @@
 //! Support shared by the integration tests: the FMU's shared library loaded
 //! through the project's own importer, one FMU instance with a logger that
 //! records every message raw (format and argument apart), and the checks that
-//! every refused call must pass.
+//! every refused call must pass. `declaration`: the models of the registry
+//! with their declarations' `[testing]` facts.
 #![allow(dead_code, unused_imports)]
 
 #[path = "../../src/bin/fmu/importer.rs"]
 pub mod importer;
+
+pub mod declaration;
+
+pub use declaration::{Declared, declared, models};
 
 pub use importer::{Binary, Component, DISCARD, ERROR, Functions, OK, Status, WARNING};
 use mr_suspension::fmi::state::MAGIC;

@@ -1,16 +1,26 @@
-//! MRDamper through its C ABI only: the shared library cargo built, loaded and
-//! called as an importer does. The rlib is linked only for constants (GUID,
-//! value references, the variable table) and for the independent evaluation
-//! of the damper equations.
+//! The FMUs through their C ABI only: the shared library cargo built, loaded
+//! and called as an importer does. What FMI requires of every FMU is checked
+//! for each model of the registry (`mr_suspension::models::MODELS`), driven as
+//! the `[testing]` table of its declaration says; MRDamper's own behaviour
+//! (its equations, its branch memory, its input derivatives) for MRDamper.
+//! The rlib is linked only for constants (GUIDs, value references, the
+//! variable tables) and for the independent evaluation of the damper
+//! equations.
 
 mod common;
 
 use common::*;
 use mr_suspension::fmi::log_categories::LOG_CATEGORIES;
+use mr_suspension::fmi::variables::{Causality, Variability, VariableInfo, VariableType};
 use mr_suspension::physics::mr_damper::{Branch, DamperParameters, damper_force};
 use mr_suspension::physics::peak_velocity::instantaneous_peak_velocity;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
+
+/// MRDamper, the model of the damper-specific tests.
+fn damper() -> &'static Declared {
+    declared(GUID)
+}
 
 fn branch_of(code: i32) -> Branch {
     match code {
@@ -125,44 +135,48 @@ fn legal_walk_with_variable_steps_reset_and_identical_second_run() {
 
 #[test]
 fn time_starts_at_the_experiment_start_time() {
-    let mut sim = Sim::new();
-    assert_eq!(sim.setup(1.5, Some(1.52)), OK);
-    assert_eq!(sim.enter(), OK);
-    assert_eq!(sim.exit(), OK);
-    assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, 1.5));
-    assert_eq!(
-        sim.step(0.0, 1e-3),
-        ERROR,
-        "the first step starts at startTime"
-    );
-    assert_error_logged(
-        &sim.log.take(),
-        "damper",
-        "fmi2DoStep",
-        "does not continue from the last communication point 1.5",
-    );
-    assert_eq!(sim.reset(), OK);
-    assert_eq!(sim.setup(1.5, Some(1.52)), OK);
-    assert_eq!(sim.enter(), OK);
-    assert_eq!(sim.exit(), OK);
-    let (t, _) = sim.stroke(1.5, &[1e-2, 1e-2]);
-    assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t));
-    assert_eq!(sim.step(t, 1e-3), ERROR, "1.52 is the stop time");
-    // A stop time before the start time is refused.
-    check_refusal(
-        "stop before start",
-        "fmi2SetupExperiment",
-        "stopTime 1 is before startTime 2",
-        |_| {},
-        |s| s.setup(2.0, Some(1.0)),
-    );
-    check_refusal(
-        "NaN start",
-        "fmi2SetupExperiment",
-        "startTime must be finite",
-        |_| {},
-        |s| s.setup(f64::NAN, None),
-    );
+    for model in models() {
+        let mut sim = model.sim("instance");
+        assert_eq!(sim.setup(1.5, Some(1.52)), OK);
+        assert_eq!(sim.enter(), OK);
+        assert_eq!(sim.exit(), OK);
+        assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, 1.5));
+        assert_eq!(
+            sim.step(0.0, 1e-3),
+            ERROR,
+            "the first step starts at startTime"
+        );
+        assert_error_logged(
+            &sim.log.take(),
+            "instance",
+            "fmi2DoStep",
+            "does not continue from the last communication point 1.5",
+        );
+        assert_eq!(sim.reset(), OK);
+        assert_eq!(sim.setup(1.5, Some(1.52)), OK);
+        assert_eq!(sim.enter(), OK);
+        assert_eq!(sim.exit(), OK);
+        let (t, _) = model.run(&mut sim, 1.5, &[1e-2, 1e-2]);
+        assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t));
+        assert_eq!(sim.step(t, 1e-3), ERROR, "1.52 is the stop time");
+        // A stop time before the start time is refused.
+        check_refusal(
+            model,
+            "stop before start",
+            "fmi2SetupExperiment",
+            "stopTime 1 is before startTime 2",
+            |_| {},
+            |s| s.setup(2.0, Some(1.0)),
+        );
+        check_refusal(
+            model,
+            "NaN start",
+            "fmi2SetupExperiment",
+            "startTime must be finite",
+            |_| {},
+            |s| s.setup(f64::NAN, None),
+        );
+    }
 }
 
 // ---- direct feedthrough ------------------------------------------------------------
@@ -249,122 +263,144 @@ fn outputs_follow_v_and_i_immediately_and_match_the_equations() {
 
 #[test]
 fn refused_illegal_call_sequences() {
-    let step = |s: &mut Sim| s.step(0.0, 1e-3);
-    check_refusal(
-        "doStep before init",
-        "fmi2DoStep",
-        "not allowed in state Instantiated",
-        |_| {},
-        step,
-    );
-    check_refusal(
-        "doStep in init mode",
-        "fmi2DoStep",
-        "not allowed in state InitializationMode",
-        to_initialization_mode,
-        step,
-    );
-    check_refusal(
-        "exitInit in Instantiated",
-        "fmi2ExitInitializationMode",
-        "not allowed in state Instantiated",
-        |_| {},
-        |s| s.exit(),
-    );
-    check_refusal(
-        "enterInit twice",
-        "fmi2EnterInitializationMode",
-        "not allowed in state InitializationMode",
-        to_initialization_mode,
-        |s| s.enter(),
-    );
-    check_refusal(
-        "setupExperiment in init mode",
-        "fmi2SetupExperiment",
-        "not allowed in state InitializationMode",
-        to_initialization_mode,
-        |s| s.setup(0.0, None),
-    );
-    check_refusal(
-        "setupExperiment after init",
-        "fmi2SetupExperiment",
-        "not allowed in state StepComplete",
-        to_step_complete,
-        |s| s.setup(0.0, None),
-    );
-    check_refusal(
-        "terminate in Instantiated",
-        "fmi2Terminate",
-        "not allowed in state Instantiated",
-        |_| {},
-        |s| s.terminate(),
-    );
-    check_refusal(
-        "terminate twice",
-        "fmi2Terminate",
-        "not allowed in state Terminated",
-        to_terminated,
-        |s| s.terminate(),
-    );
-    check_refusal(
-        "doStep after terminate",
-        "fmi2DoStep",
-        "not allowed in state Terminated",
-        to_terminated,
-        |s| s.step(t3(), 1e-3),
-    );
-    check_refusal(
-        "setReal after terminate",
-        "fmi2SetReal",
-        "not allowed in state Terminated",
-        to_terminated,
-        |s| s.set_real(&[vr::V], &[0.1]),
-    );
-    check_refusal(
-        "getReal in Instantiated",
-        "fmi2GetReal",
-        "not allowed in state Instantiated",
-        |_| {},
-        |s| s.get_real(&[vr::F]).0,
-    );
-    check_refusal(
-        "cancelStep",
-        "fmi2CancelStep",
-        "not allowed in state StepComplete",
-        to_step_complete,
-        |s| s.cancel_step(),
-    );
-    check_refusal(
-        "cancelStep in Instantiated",
-        "fmi2CancelStep",
-        "not allowed in state Instantiated",
-        |_| {},
-        |s| s.cancel_step(),
-    );
-    check_refusal(
-        "getStatus in init mode",
-        "fmi2GetRealStatus",
-        "not allowed in state InitializationMode",
-        to_initialization_mode,
-        |s| s.real_status(LAST_SUCCESSFUL_TIME).0,
-    );
-    check_refusal(
-        "input derivative after terminate",
-        "fmi2SetRealInputDerivatives",
-        "not allowed in state Terminated",
-        to_terminated,
-        |s| s.set_input_derivatives(&[vr::V], &[1], &[1.0]),
-    );
-    check_refusal(
-        "output derivatives in init mode",
-        "fmi2GetRealOutputDerivatives",
-        "not allowed in state InitializationMode",
-        to_initialization_mode,
-        |s| {
-            // SAFETY: empty arrays.
-            unsafe { (fmi().fmi2GetRealOutputDerivatives)(s.c, null(), 0, null(), null_mut()) }
-        },
-    );
+    for model in models() {
+        let (input, output) = (
+            model.input().value_reference,
+            model.output().value_reference,
+        );
+        let step = |s: &mut Sim| s.step(0.0, 1e-3);
+        check_refusal(
+            model,
+            "doStep before init",
+            "fmi2DoStep",
+            "not allowed in state Instantiated",
+            |_| {},
+            step,
+        );
+        check_refusal(
+            model,
+            "doStep in init mode",
+            "fmi2DoStep",
+            "not allowed in state InitializationMode",
+            to_initialization_mode,
+            step,
+        );
+        check_refusal(
+            model,
+            "exitInit in Instantiated",
+            "fmi2ExitInitializationMode",
+            "not allowed in state Instantiated",
+            |_| {},
+            |s| s.exit(),
+        );
+        check_refusal(
+            model,
+            "enterInit twice",
+            "fmi2EnterInitializationMode",
+            "not allowed in state InitializationMode",
+            to_initialization_mode,
+            |s| s.enter(),
+        );
+        check_refusal(
+            model,
+            "setupExperiment in init mode",
+            "fmi2SetupExperiment",
+            "not allowed in state InitializationMode",
+            to_initialization_mode,
+            |s| s.setup(0.0, None),
+        );
+        check_refusal(
+            model,
+            "setupExperiment after init",
+            "fmi2SetupExperiment",
+            "not allowed in state StepComplete",
+            to_step_complete,
+            |s| s.setup(0.0, None),
+        );
+        check_refusal(
+            model,
+            "terminate in Instantiated",
+            "fmi2Terminate",
+            "not allowed in state Instantiated",
+            |_| {},
+            |s| s.terminate(),
+        );
+        check_refusal(
+            model,
+            "terminate twice",
+            "fmi2Terminate",
+            "not allowed in state Terminated",
+            to_terminated,
+            |s| s.terminate(),
+        );
+        check_refusal(
+            model,
+            "doStep after terminate",
+            "fmi2DoStep",
+            "not allowed in state Terminated",
+            to_terminated,
+            |s| s.step(t3(), 1e-3),
+        );
+        check_refusal(
+            model,
+            "setReal after terminate",
+            "fmi2SetReal",
+            "not allowed in state Terminated",
+            to_terminated,
+            |s| s.set_real(&[input], &[0.1]),
+        );
+        check_refusal(
+            model,
+            "getReal in Instantiated",
+            "fmi2GetReal",
+            "not allowed in state Instantiated",
+            |_| {},
+            |s| s.get_real(&[output]).0,
+        );
+        check_refusal(
+            model,
+            "cancelStep",
+            "fmi2CancelStep",
+            "not allowed in state StepComplete",
+            to_step_complete,
+            |s| s.cancel_step(),
+        );
+        check_refusal(
+            model,
+            "cancelStep in Instantiated",
+            "fmi2CancelStep",
+            "not allowed in state Instantiated",
+            |_| {},
+            |s| s.cancel_step(),
+        );
+        check_refusal(
+            model,
+            "getStatus in init mode",
+            "fmi2GetRealStatus",
+            "not allowed in state InitializationMode",
+            to_initialization_mode,
+            |s| s.real_status(LAST_SUCCESSFUL_TIME).0,
+        );
+        check_refusal(
+            model,
+            "input derivative after terminate",
+            "fmi2SetRealInputDerivatives",
+            "not allowed in state Terminated",
+            to_terminated,
+            |s| s.set_input_derivatives(&[input], &[1], &[1.0]),
+        );
+        check_refusal(
+            model,
+            "output derivatives in init mode",
+            "fmi2GetRealOutputDerivatives",
+            "not allowed in state InitializationMode",
+            to_initialization_mode,
+            |s| {
+                // SAFETY: empty arrays.
+                unsafe { (fmi().fmi2GetRealOutputDerivatives)(s.c, null(), 0, null(), null_mut()) }
+            },
+        );
+    }
 }
 
 #[test]
@@ -380,168 +416,261 @@ fn refused_unknown_value_references() {
         // SAFETY: arrays of the length passed.
         unsafe { (fmi().fmi2GetString)(s.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
     };
-    check_refusal(
-        "getReal 999",
-        "fmi2GetReal",
-        "unknown value reference 999 for a Real",
-        to_step_complete,
-        |s| s.get_real(&[999]).0,
-    );
-    check_refusal(
-        "getReal max",
-        "fmi2GetReal",
-        "unknown value reference 4294967295",
-        to_step_complete,
-        |s| s.get_real(&[vr::F, u32::MAX]).0,
-    );
-    check_refusal(
-        "setReal 999",
-        "fmi2SetReal",
-        "unknown value reference 999",
-        to_step_complete,
-        |s| s.set_real(&[999], &[0.0]),
-    );
-    check_refusal(
-        "setReal 999 in Instantiated",
-        "fmi2SetReal",
-        "unknown value reference 999",
-        |_| {},
-        |s| s.set_real(&[999], &[0.0]),
-    );
-    // A valid first element is not applied when a later one is refused.
-    check_refusal(
-        "setReal v and 999",
-        "fmi2SetReal",
-        "unknown value reference 999",
-        to_step_complete,
-        |s| s.set_real(&[vr::V, 999], &[0.2, 0.0]),
-    );
-    check_refusal(
-        "getInteger 2",
-        "fmi2GetInteger",
-        "unknown value reference 2 for a Integer",
-        to_step_complete,
-        |s| s.get_integer(&[2]).0,
-    );
-    check_refusal(
-        "setInteger 2",
-        "fmi2SetInteger",
-        "unknown value reference 2",
-        to_step_complete,
-        |s| s.set_integer(&[2], &[1]),
-    );
-    check_refusal(
-        "getBoolean 4",
-        "fmi2GetBoolean",
-        "unknown value reference 4 for a Boolean",
-        to_step_complete,
-        |s| s.get_boolean(&[4]).0,
-    );
-    check_refusal(
-        "setBoolean 4",
-        "fmi2SetBoolean",
-        "unknown value reference 4",
-        |_| {},
-        |s| s.set_boolean(&[4], &[true]),
-    );
-    // A Real's value reference is not a Boolean's.
-    check_refusal(
-        "getBoolean a0",
-        "fmi2GetBoolean",
-        "unknown value reference 100",
-        to_step_complete,
-        |s| s.get_boolean(&[vr::A0]).0,
-    );
-    for vrs in [[0u32], [1], [999]] {
+    for model in models() {
+        let (input, output) = (
+            model.input().value_reference,
+            model.output().value_reference,
+        );
+        // One past the largest value reference of a type is none of its variables.
+        let unknown = |kind| model.largest_vr(kind).map_or(0, |vr| vr + 1);
+        let (integer, boolean) = (
+            unknown(VariableType::Integer),
+            unknown(VariableType::Boolean),
+        );
+        // A Real parameter whose value reference no Boolean has.
+        let real_only = model
+            .find(VariableType::Real, |v| {
+                v.causality == Causality::Parameter
+                    && model
+                        .find(VariableType::Boolean, |b| {
+                            b.value_reference == v.value_reference
+                        })
+                        .is_none()
+            })
+            .expect("a Real parameter")
+            .value_reference;
         check_refusal(
-            "getString",
-            "fmi2GetString",
-            "this FMU has no String variables",
+            model,
+            "getReal 999",
+            "fmi2GetReal",
+            "unknown value reference 999 for a Real",
             to_step_complete,
-            |s| get_string(s, &vrs),
+            |s| s.get_real(&[999]).0,
         );
         check_refusal(
-            "setString",
-            "fmi2SetString",
-            "this FMU has no String variables",
-            |_| {},
-            |s| set_string(s, &vrs),
+            model,
+            "getReal max",
+            "fmi2GetReal",
+            "unknown value reference 4294967295",
+            to_step_complete,
+            |s| s.get_real(&[output, u32::MAX]).0,
         );
+        check_refusal(
+            model,
+            "setReal 999",
+            "fmi2SetReal",
+            "unknown value reference 999",
+            to_step_complete,
+            |s| s.set_real(&[999], &[0.0]),
+        );
+        check_refusal(
+            model,
+            "setReal 999 in Instantiated",
+            "fmi2SetReal",
+            "unknown value reference 999",
+            |_| {},
+            |s| s.set_real(&[999], &[0.0]),
+        );
+        // A valid first element is not applied when a later one is refused.
+        check_refusal(
+            model,
+            "setReal an input and 999",
+            "fmi2SetReal",
+            "unknown value reference 999",
+            to_step_complete,
+            |s| s.set_real(&[input, 999], &[0.2, 0.0]),
+        );
+        check_refusal(
+            model,
+            "getInteger unknown",
+            "fmi2GetInteger",
+            &format!("unknown value reference {integer} for a Integer"),
+            to_step_complete,
+            |s| s.get_integer(&[integer]).0,
+        );
+        check_refusal(
+            model,
+            "setInteger unknown",
+            "fmi2SetInteger",
+            &format!("unknown value reference {integer}"),
+            to_step_complete,
+            |s| s.set_integer(&[integer], &[1]),
+        );
+        check_refusal(
+            model,
+            "getBoolean unknown",
+            "fmi2GetBoolean",
+            &format!("unknown value reference {boolean} for a Boolean"),
+            to_step_complete,
+            |s| s.get_boolean(&[boolean]).0,
+        );
+        check_refusal(
+            model,
+            "setBoolean unknown",
+            "fmi2SetBoolean",
+            &format!("unknown value reference {boolean}"),
+            |_| {},
+            |s| s.set_boolean(&[boolean], &[true]),
+        );
+        // A Real's value reference is not a Boolean's.
+        check_refusal(
+            model,
+            "getBoolean of a Real parameter",
+            "fmi2GetBoolean",
+            &format!("unknown value reference {real_only}"),
+            to_step_complete,
+            |s| s.get_boolean(&[real_only]).0,
+        );
+        for vrs in [[0u32], [1], [999]] {
+            check_refusal(
+                model,
+                "getString",
+                "fmi2GetString",
+                "this FMU has no String variables",
+                to_step_complete,
+                |s| get_string(s, &vrs),
+            );
+            check_refusal(
+                model,
+                "setString",
+                "fmi2SetString",
+                "this FMU has no String variables",
+                |_| {},
+                |s| set_string(s, &vrs),
+            );
+        }
     }
+}
+
+/// How the runtime names what a variable is when it refuses to set it.
+fn role(v: &VariableInfo) -> &'static str {
+    match (v.causality, v.variability) {
+        (Causality::Output, _) => "an output",
+        (Causality::Local, _) => "a calculated value",
+        (Causality::Parameter, Variability::Fixed) => "a fixed parameter",
+        (causality, _) => panic!("{}: no refusal for a {causality:?}", v.name),
+    }
+}
+
+fn described(v: &VariableInfo) -> String {
+    format!(
+        "variable {} (valueReference {}) is {}",
+        v.name,
+        v.value_reference,
+        role(v)
+    )
 }
 
 #[test]
 fn refused_writes_to_outputs_locals_and_fixed_parameters() {
-    check_refusal(
-        "set f",
-        "fmi2SetReal",
-        "variable f (valueReference 3) is an output and may not be set in state StepComplete",
-        to_step_complete,
-        |s| s.set_real(&[vr::F], &[1.0]),
-    );
-    check_refusal(
-        "set f in Instantiated",
-        "fmi2SetReal",
-        "is an output and may not be set in state Instantiated",
-        |_| {},
-        |s| s.set_real(&[vr::F], &[1.0]),
-    );
-    check_refusal(
-        "set f in init mode",
-        "fmi2SetReal",
-        "is an output",
-        to_initialization_mode,
-        |s| s.set_real(&[vr::F], &[1.0]),
-    );
-    check_refusal(
-        "set x",
-        "fmi2SetReal",
-        "variable x (valueReference 5) is a calculated value",
-        to_step_complete,
-        |s| s.set_real(&[vr::X], &[0.0]),
-    );
-    check_refusal(
-        "set x in init mode",
-        "fmi2SetReal",
-        "variable x (valueReference 5) is a calculated value",
-        to_initialization_mode,
-        |s| s.set_real(&[vr::X], &[0.0]),
-    );
-    check_refusal(
-        "set branch",
-        "fmi2SetInteger",
-        "variable branch (valueReference 1) is a calculated value",
-        to_step_complete,
-        |s| s.set_integer(&[vr::BRANCH], &[-1]),
-    );
-    check_refusal(
-        "set a0 after init",
-        "fmi2SetReal",
-        "variable a0 (valueReference 100) is a fixed parameter and may not be set in state StepComplete",
-        to_step_complete,
-        |s| s.set_real(&[vr::A0], &[1000.0]),
-    );
-    check_refusal(
-        "set a0 after terminate",
-        "fmi2SetReal",
-        "not allowed in state Terminated",
-        to_terminated,
-        |s| s.set_real(&[vr::A0], &[1000.0]),
-    );
-    check_refusal(
-        "set hysteresis after init",
-        "fmi2SetBoolean",
-        "variable hysteresis (valueReference 1) is a fixed parameter",
-        to_step_complete,
-        |s| s.set_boolean(&[vr::HYSTERESIS], &[false]),
-    );
-    check_refusal(
-        "set v and a0 after init",
-        "fmi2SetReal",
-        "is a fixed parameter",
-        to_step_complete,
-        |s| s.set_real(&[vr::V, vr::A0], &[0.3, 1000.0]),
-    );
+    for model in models() {
+        let (input, output) = (model.input(), model.output());
+        let parameter = model.fixed_parameter();
+        // A value inside the parameter's range: only the state refuses it.
+        let x = 1000.0f64.clamp(parameter.min, parameter.max);
+        let f = output.value_reference;
+        check_refusal(
+            model,
+            "set an output",
+            "fmi2SetReal",
+            &format!(
+                "{} and may not be set in state StepComplete",
+                described(output)
+            ),
+            to_step_complete,
+            |s| s.set_real(&[f], &[1.0]),
+        );
+        check_refusal(
+            model,
+            "set an output in Instantiated",
+            "fmi2SetReal",
+            "is an output and may not be set in state Instantiated",
+            |_| {},
+            |s| s.set_real(&[f], &[1.0]),
+        );
+        check_refusal(
+            model,
+            "set an output in init mode",
+            "fmi2SetReal",
+            "is an output",
+            to_initialization_mode,
+            |s| s.set_real(&[f], &[1.0]),
+        );
+        if let Some(local) = model.find(VariableType::Real, |v| v.causality == Causality::Local) {
+            let x = local.value_reference;
+            check_refusal(
+                model,
+                "set a local",
+                "fmi2SetReal",
+                &described(local),
+                to_step_complete,
+                |s| s.set_real(&[x], &[0.0]),
+            );
+            check_refusal(
+                model,
+                "set a local in init mode",
+                "fmi2SetReal",
+                &described(local),
+                to_initialization_mode,
+                |s| s.set_real(&[x], &[0.0]),
+            );
+        }
+        if let Some(calculated) = model.find(VariableType::Integer, |v| {
+            matches!(v.causality, Causality::Local | Causality::Output)
+        }) {
+            let branch = calculated.value_reference;
+            check_refusal(
+                model,
+                "set a calculated Integer",
+                "fmi2SetInteger",
+                &described(calculated),
+                to_step_complete,
+                |s| s.set_integer(&[branch], &[-1]),
+            );
+        }
+        let a0 = parameter.value_reference;
+        check_refusal(
+            model,
+            "set a fixed parameter after init",
+            "fmi2SetReal",
+            &format!(
+                "{} and may not be set in state StepComplete",
+                described(parameter)
+            ),
+            to_step_complete,
+            |s| s.set_real(&[a0], &[x]),
+        );
+        check_refusal(
+            model,
+            "set a fixed parameter after terminate",
+            "fmi2SetReal",
+            "not allowed in state Terminated",
+            to_terminated,
+            |s| s.set_real(&[a0], &[x]),
+        );
+        if let Some(flag) = model.find(VariableType::Boolean, |v| {
+            v.causality == Causality::Parameter && v.variability == Variability::Fixed
+        }) {
+            let hysteresis = flag.value_reference;
+            check_refusal(
+                model,
+                "set a fixed Boolean parameter after init",
+                "fmi2SetBoolean",
+                &described(flag),
+                to_step_complete,
+                |s| s.set_boolean(&[hysteresis], &[false]),
+            );
+        }
+        let v = input.value_reference;
+        check_refusal(
+            model,
+            "set an input and a fixed parameter after init",
+            "fmi2SetReal",
+            "is a fixed parameter",
+            to_step_complete,
+            |s| s.set_real(&[v, a0], &[0.3, x]),
+        );
+    }
 
     // Where FMI allows it, the same writes are accepted.
     let mut sim = Sim::new();
@@ -564,38 +693,56 @@ fn refused_writes_to_outputs_locals_and_fixed_parameters() {
 
 #[test]
 fn refused_non_finite_and_out_of_range_values() {
-    for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        check_refusal(
-            "v non-finite",
-            "fmi2SetReal",
-            "values must be finite",
-            to_step_complete,
-            |s| s.set_real(&[vr::V], &[x]),
-        );
-        check_refusal(
-            "v non-finite in Instantiated",
-            "fmi2SetReal",
-            "values must be finite",
-            |_| {},
-            |s| s.set_real(&[vr::V], &[x]),
-        );
-        check_refusal(
-            "i non-finite",
-            "fmi2SetReal",
-            "values must be finite",
-            to_initialization_mode,
-            |s| s.set_real(&[vr::I], &[x]),
-        );
-        check_refusal(
-            "a0 non-finite",
-            "fmi2SetReal",
-            "values must be finite",
-            |_| {},
-            |s| s.set_real(&[vr::A0], &[x]),
-        );
+    for model in models() {
+        let v = model.input().value_reference;
+        // The last Real input (MRDamper: i).
+        let i = model
+            .model
+            .variables
+            .iter()
+            .rfind(|x| x.kind == VariableType::Real && x.causality == Causality::Input)
+            .expect("a Real input")
+            .value_reference;
+        let a0 = model.fixed_parameter().value_reference;
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            check_refusal(
+                model,
+                "input non-finite",
+                "fmi2SetReal",
+                "values must be finite",
+                to_step_complete,
+                |s| s.set_real(&[v], &[x]),
+            );
+            check_refusal(
+                model,
+                "input non-finite in Instantiated",
+                "fmi2SetReal",
+                "values must be finite",
+                |_| {},
+                |s| s.set_real(&[v], &[x]),
+            );
+            check_refusal(
+                model,
+                "last input non-finite",
+                "fmi2SetReal",
+                "values must be finite",
+                to_initialization_mode,
+                |s| s.set_real(&[i], &[x]),
+            );
+            check_refusal(
+                model,
+                "parameter non-finite",
+                "fmi2SetReal",
+                "values must be finite",
+                |_| {},
+                |s| s.set_real(&[a0], &[x]),
+            );
+        }
     }
+    let damper = damper();
     for i in [2.0000001, 2.5, -0.1, -1e-300] {
         check_refusal(
+            damper,
             "i out of range",
             "fmi2SetReal",
             "outside its range [0, 2] A",
@@ -604,6 +751,7 @@ fn refused_non_finite_and_out_of_range_values() {
         );
     }
     check_refusal(
+        damper,
         "i out of range in init mode",
         "fmi2SetReal",
         "variable i (valueReference 2) = 3 refused: outside its range [0, 2] A",
@@ -611,6 +759,7 @@ fn refused_non_finite_and_out_of_range_values() {
         |s| s.set_real(&[vr::I], &[3.0]),
     );
     check_refusal(
+        damper,
         "a0 negative",
         "fmi2SetReal",
         "outside its range [0, inf] s/m",
@@ -618,6 +767,7 @@ fn refused_non_finite_and_out_of_range_values() {
         |s| s.set_real(&[vr::A0], &[-1.0]),
     );
     check_refusal(
+        damper,
         "f_c negative",
         "fmi2SetReal",
         "outside its range [0, inf] Hz",
@@ -625,6 +775,7 @@ fn refused_non_finite_and_out_of_range_values() {
         |s| s.set_real(&[vr::F_C], &[-0.5]),
     );
     check_refusal(
+        damper,
         "deadband negative",
         "fmi2SetReal",
         "outside its range",
@@ -664,325 +815,360 @@ fn a_non_finite_result_is_an_error_and_reset_recovers() {
 #[test]
 fn refused_null_arrays_and_accepted_empty_ones() {
     let f = fmi();
-    let one = [vr::V];
-    let value = [0.1];
-    let int_value = [1];
-    // SAFETY (all closures below): the FMU must refuse NULL arrays with n > 0
-    // before reading them; every non-NULL pointer is valid.
-    check_refusal(
-        "setReal vr NULL",
-        "fmi2SetReal",
-        "vrs is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2SetReal)(s.c, null(), 1, value.as_ptr()) },
-    );
-    check_refusal(
-        "setReal value NULL",
-        "fmi2SetReal",
-        "values is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2SetReal)(s.c, one.as_ptr(), 1, null()) },
-    );
-    check_refusal(
-        "setReal value NULL in Instantiated",
-        "fmi2SetReal",
-        "values is NULL",
-        |_| {},
-        |s| unsafe { (f.fmi2SetReal)(s.c, one.as_ptr(), 1, null()) },
-    );
-    check_refusal(
-        "getReal vr NULL",
-        "fmi2GetReal",
-        "vrs is NULL",
-        to_step_complete,
-        |s| {
-            let mut out = [0.0];
-            unsafe { (f.fmi2GetReal)(s.c, null(), 1, out.as_mut_ptr()) }
-        },
-    );
-    check_refusal(
-        "getReal value NULL",
-        "fmi2GetReal",
-        "values is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2GetReal)(s.c, one.as_ptr(), 1, null_mut()) },
-    );
-    check_refusal(
-        "getInteger value NULL",
-        "fmi2GetInteger",
-        "values is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2GetInteger)(s.c, [vr::BRANCH].as_ptr(), 1, null_mut()) },
-    );
-    check_refusal(
-        "setInteger vr NULL",
-        "fmi2SetInteger",
-        "vrs is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2SetInteger)(s.c, null(), 1, int_value.as_ptr()) },
-    );
-    check_refusal(
-        "getBoolean value NULL",
-        "fmi2GetBoolean",
-        "values is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2GetBoolean)(s.c, [vr::FILTER].as_ptr(), 1, null_mut()) },
-    );
-    check_refusal(
-        "setBoolean value NULL",
-        "fmi2SetBoolean",
-        "values is NULL",
-        |_| {},
-        |s| unsafe { (f.fmi2SetBoolean)(s.c, [vr::FILTER].as_ptr(), 1, null()) },
-    );
-    check_refusal(
-        "getString value NULL",
-        "fmi2GetString",
-        "is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2GetString)(s.c, one.as_ptr(), 1, null_mut()) },
-    );
-    check_refusal(
-        "setString vr NULL",
-        "fmi2SetString",
-        "is NULL",
-        to_step_complete,
-        |s| {
-            let text = c"x".as_ptr();
-            unsafe { (f.fmi2SetString)(s.c, null(), 1, &text) }
-        },
-    );
-    check_refusal(
-        "setDebugLogging categories NULL",
-        "fmi2SetDebugLogging",
-        "categories is NULL with nCategories > 0",
-        to_step_complete,
-        |s| unsafe { (f.fmi2SetDebugLogging)(s.c, 1, 2, null()) },
-    );
-    check_refusal(
-        "setDebugLogging a category NULL",
-        "fmi2SetDebugLogging",
-        "a category is NULL",
-        |_| {},
-        |s| {
-            let categories = [c"logCalls".as_ptr(), null()];
-            unsafe { (f.fmi2SetDebugLogging)(s.c, 1, 2, categories.as_ptr()) }
-        },
-    );
-    check_refusal(
-        "input derivative order NULL",
-        "fmi2SetRealInputDerivatives",
-        "orders is NULL",
-        to_step_complete,
-        |s| unsafe {
-            (f.fmi2SetRealInputDerivatives)(s.c, one.as_ptr(), 1, null(), value.as_ptr())
-        },
-    );
-    check_refusal(
-        "getFMUstate NULL",
-        "fmi2GetFMUstate",
-        "FMUstate is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2GetFMUstate)(s.c, null_mut()) },
-    );
-    check_refusal(
-        "setFMUstate NULL",
-        "fmi2SetFMUstate",
-        "FMUstate is NULL",
-        to_step_complete,
-        |s| s.set_state(null_mut()),
-    );
-    check_refusal(
-        "state size NULL",
-        "fmi2SerializedFMUstateSize",
-        "size is NULL",
-        to_step_complete,
-        |s| {
-            let state = s.save();
-            unsafe { (f.fmi2SerializedFMUstateSize)(s.c, state, null_mut()) }
-        },
-    );
-    check_refusal(
-        "serialize into NULL",
-        "fmi2SerializeFMUstate",
-        "is NULL",
-        to_step_complete,
-        |s| {
-            let state = s.save();
-            unsafe { (f.fmi2SerializeFMUstate)(s.c, state, null_mut(), 100) }
-        },
-    );
-    check_refusal(
-        "deserialize NULL bytes",
-        "fmi2DeSerializeFMUstate",
-        "bytes is NULL",
-        to_step_complete,
-        |s| {
-            let mut state = null_mut();
-            unsafe { (f.fmi2DeSerializeFMUstate)(s.c, null(), 100, &mut state) }
-        },
-    );
-    check_refusal(
-        "deserialize to NULL",
-        "fmi2DeSerializeFMUstate",
-        "FMUstate is NULL",
-        to_step_complete,
-        |s| {
-            let bytes = s.state_bytes();
-            unsafe {
-                (f.fmi2DeSerializeFMUstate)(
-                    s.c,
-                    bytes.as_ptr() as *const c_char,
-                    bytes.len(),
-                    null_mut(),
-                )
-            }
-        },
-    );
-    check_refusal(
-        "status value NULL",
-        "fmi2GetRealStatus",
-        "value is NULL",
-        to_step_complete,
-        |s| unsafe { (f.fmi2GetRealStatus)(s.c, LAST_SUCCESSFUL_TIME, null_mut()) },
-    );
-    check_refusal(
-        "misaligned values",
-        "fmi2SetReal",
-        "misaligned",
-        to_step_complete,
-        |s| {
-            let storage = [0.0f64; 3];
-            let misaligned = (storage.as_ptr() as *const u8).wrapping_add(1) as *const f64;
-            unsafe { (f.fmi2SetReal)(s.c, one.as_ptr(), 1, misaligned) }
-        },
-    );
+    for model in models() {
+        let one = [model.input().value_reference];
+        let integer = [first_vr(model, VariableType::Integer)];
+        let boolean = [first_vr(model, VariableType::Boolean)];
+        let value = [0.1];
+        let int_value = [1];
+        // SAFETY (all closures below): the FMU must refuse NULL arrays with n > 0
+        // before reading them; every non-NULL pointer is valid.
+        check_refusal(
+            model,
+            "setReal vr NULL",
+            "fmi2SetReal",
+            "vrs is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2SetReal)(s.c, null(), 1, value.as_ptr()) },
+        );
+        check_refusal(
+            model,
+            "setReal value NULL",
+            "fmi2SetReal",
+            "values is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2SetReal)(s.c, one.as_ptr(), 1, null()) },
+        );
+        check_refusal(
+            model,
+            "setReal value NULL in Instantiated",
+            "fmi2SetReal",
+            "values is NULL",
+            |_| {},
+            |s| unsafe { (f.fmi2SetReal)(s.c, one.as_ptr(), 1, null()) },
+        );
+        check_refusal(
+            model,
+            "getReal vr NULL",
+            "fmi2GetReal",
+            "vrs is NULL",
+            to_step_complete,
+            |s| {
+                let mut out = [0.0];
+                unsafe { (f.fmi2GetReal)(s.c, null(), 1, out.as_mut_ptr()) }
+            },
+        );
+        check_refusal(
+            model,
+            "getReal value NULL",
+            "fmi2GetReal",
+            "values is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2GetReal)(s.c, one.as_ptr(), 1, null_mut()) },
+        );
+        check_refusal(
+            model,
+            "getInteger value NULL",
+            "fmi2GetInteger",
+            "values is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2GetInteger)(s.c, integer.as_ptr(), 1, null_mut()) },
+        );
+        check_refusal(
+            model,
+            "setInteger vr NULL",
+            "fmi2SetInteger",
+            "vrs is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2SetInteger)(s.c, null(), 1, int_value.as_ptr()) },
+        );
+        check_refusal(
+            model,
+            "getBoolean value NULL",
+            "fmi2GetBoolean",
+            "values is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2GetBoolean)(s.c, boolean.as_ptr(), 1, null_mut()) },
+        );
+        check_refusal(
+            model,
+            "setBoolean value NULL",
+            "fmi2SetBoolean",
+            "values is NULL",
+            |_| {},
+            |s| unsafe { (f.fmi2SetBoolean)(s.c, boolean.as_ptr(), 1, null()) },
+        );
+        check_refusal(
+            model,
+            "getString value NULL",
+            "fmi2GetString",
+            "is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2GetString)(s.c, one.as_ptr(), 1, null_mut()) },
+        );
+        check_refusal(
+            model,
+            "setString vr NULL",
+            "fmi2SetString",
+            "is NULL",
+            to_step_complete,
+            |s| {
+                let text = c"x".as_ptr();
+                unsafe { (f.fmi2SetString)(s.c, null(), 1, &text) }
+            },
+        );
+        check_refusal(
+            model,
+            "setDebugLogging categories NULL",
+            "fmi2SetDebugLogging",
+            "categories is NULL with nCategories > 0",
+            to_step_complete,
+            |s| unsafe { (f.fmi2SetDebugLogging)(s.c, 1, 2, null()) },
+        );
+        check_refusal(
+            model,
+            "setDebugLogging a category NULL",
+            "fmi2SetDebugLogging",
+            "a category is NULL",
+            |_| {},
+            |s| {
+                let categories = [c"logCalls".as_ptr(), null()];
+                unsafe { (f.fmi2SetDebugLogging)(s.c, 1, 2, categories.as_ptr()) }
+            },
+        );
+        check_refusal(
+            model,
+            "input derivative order NULL",
+            "fmi2SetRealInputDerivatives",
+            "orders is NULL",
+            to_step_complete,
+            |s| unsafe {
+                (f.fmi2SetRealInputDerivatives)(s.c, one.as_ptr(), 1, null(), value.as_ptr())
+            },
+        );
+        check_refusal(
+            model,
+            "getFMUstate NULL",
+            "fmi2GetFMUstate",
+            "FMUstate is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2GetFMUstate)(s.c, null_mut()) },
+        );
+        check_refusal(
+            model,
+            "setFMUstate NULL",
+            "fmi2SetFMUstate",
+            "FMUstate is NULL",
+            to_step_complete,
+            |s| s.set_state(null_mut()),
+        );
+        check_refusal(
+            model,
+            "state size NULL",
+            "fmi2SerializedFMUstateSize",
+            "size is NULL",
+            to_step_complete,
+            |s| {
+                let state = s.save();
+                unsafe { (f.fmi2SerializedFMUstateSize)(s.c, state, null_mut()) }
+            },
+        );
+        check_refusal(
+            model,
+            "serialize into NULL",
+            "fmi2SerializeFMUstate",
+            "is NULL",
+            to_step_complete,
+            |s| {
+                let state = s.save();
+                unsafe { (f.fmi2SerializeFMUstate)(s.c, state, null_mut(), 100) }
+            },
+        );
+        check_refusal(
+            model,
+            "deserialize NULL bytes",
+            "fmi2DeSerializeFMUstate",
+            "bytes is NULL",
+            to_step_complete,
+            |s| {
+                let mut state = null_mut();
+                unsafe { (f.fmi2DeSerializeFMUstate)(s.c, null(), 100, &mut state) }
+            },
+        );
+        check_refusal(
+            model,
+            "deserialize to NULL",
+            "fmi2DeSerializeFMUstate",
+            "FMUstate is NULL",
+            to_step_complete,
+            |s| {
+                let bytes = s.state_bytes();
+                unsafe {
+                    (f.fmi2DeSerializeFMUstate)(
+                        s.c,
+                        bytes.as_ptr() as *const c_char,
+                        bytes.len(),
+                        null_mut(),
+                    )
+                }
+            },
+        );
+        check_refusal(
+            model,
+            "status value NULL",
+            "fmi2GetRealStatus",
+            "value is NULL",
+            to_step_complete,
+            |s| unsafe { (f.fmi2GetRealStatus)(s.c, LAST_SUCCESSFUL_TIME, null_mut()) },
+        );
+        check_refusal(
+            model,
+            "misaligned values",
+            "fmi2SetReal",
+            "misaligned",
+            to_step_complete,
+            |s| {
+                let storage = [0.0f64; 3];
+                let misaligned = (storage.as_ptr() as *const u8).wrapping_add(1) as *const f64;
+                unsafe { (f.fmi2SetReal)(s.c, one.as_ptr(), 1, misaligned) }
+            },
+        );
 
-    // nvr = 0 with NULL arrays is a legal no-op for every array function.
-    let mut sim = Sim::new();
-    // SAFETY: empty arrays are never read.
-    unsafe {
-        assert_eq!((f.fmi2SetReal)(sim.c, null(), 0, null()), OK);
-        assert_eq!((f.fmi2SetInteger)(sim.c, null(), 0, null()), OK);
-        assert_eq!((f.fmi2SetBoolean)(sim.c, null(), 0, null()), OK);
-        assert_eq!((f.fmi2SetString)(sim.c, null(), 0, null()), OK);
+        // nvr = 0 with NULL arrays is a legal no-op for every array function.
+        let mut sim = model.sim("instance");
+        // SAFETY: empty arrays are never read.
+        unsafe {
+            assert_eq!((f.fmi2SetReal)(sim.c, null(), 0, null()), OK);
+            assert_eq!((f.fmi2SetInteger)(sim.c, null(), 0, null()), OK);
+            assert_eq!((f.fmi2SetBoolean)(sim.c, null(), 0, null()), OK);
+            assert_eq!((f.fmi2SetString)(sim.c, null(), 0, null()), OK);
+            assert_eq!(
+                (f.fmi2SetRealInputDerivatives)(sim.c, null(), 0, null(), null()),
+                OK
+            );
+            assert_eq!((f.fmi2SetDebugLogging)(sim.c, 0, 0, null()), OK);
+        }
+        to_step_complete(&mut sim);
+        let values = sim.values();
+        let before = sim.state_bytes();
+        // SAFETY: empty arrays are never read or written.
+        unsafe {
+            assert_eq!((f.fmi2GetReal)(sim.c, null(), 0, null_mut()), OK);
+            assert_eq!((f.fmi2GetInteger)(sim.c, null(), 0, null_mut()), OK);
+            assert_eq!((f.fmi2GetBoolean)(sim.c, null(), 0, null_mut()), OK);
+            assert_eq!((f.fmi2GetString)(sim.c, null(), 0, null_mut()), OK);
+            assert_eq!((f.fmi2SetReal)(sim.c, null(), 0, null()), OK);
+            assert_eq!((f.fmi2SetInteger)(sim.c, null(), 0, null()), OK);
+            assert_eq!((f.fmi2SetBoolean)(sim.c, null(), 0, null()), OK);
+            assert_eq!((f.fmi2SetString)(sim.c, null(), 0, null()), OK);
+            assert_eq!(
+                (f.fmi2SetRealInputDerivatives)(sim.c, null(), 0, null(), null()),
+                OK
+            );
+            assert_eq!(
+                (f.fmi2GetRealOutputDerivatives)(sim.c, null(), 0, null(), null_mut()),
+                OK
+            );
+            assert_eq!(
+                (f.fmi2GetDirectionalDerivative)(sim.c, null(), 0, null(), 0, null(), null_mut()),
+                OK
+            );
+        }
+        assert_eq!(sim.values(), values);
+        let after = sim.state_bytes();
         assert_eq!(
-            (f.fmi2SetRealInputDerivatives)(sim.c, null(), 0, null(), null()),
-            OK
+            state_code(&after),
+            STATE_STEP_COMPLETE,
+            "empty calls leave the instance stepping"
         );
-        assert_eq!((f.fmi2SetDebugLogging)(sim.c, 0, 0, null()), OK);
+        assert_eq!(
+            before, after,
+            "nothing changed, not even the need to recalculate"
+        );
+        assert_eq!(sim.step(t3(), 1e-3), OK);
+        assert!(sim.errors().is_empty(), "{:?}", sim.errors());
     }
-    to_step_complete(&mut sim);
-    let values = sim.values();
-    let before = sim.state_bytes();
-    // SAFETY: empty arrays are never read or written.
-    unsafe {
-        assert_eq!((f.fmi2GetReal)(sim.c, null(), 0, null_mut()), OK);
-        assert_eq!((f.fmi2GetInteger)(sim.c, null(), 0, null_mut()), OK);
-        assert_eq!((f.fmi2GetBoolean)(sim.c, null(), 0, null_mut()), OK);
-        assert_eq!((f.fmi2GetString)(sim.c, null(), 0, null_mut()), OK);
-        assert_eq!((f.fmi2SetReal)(sim.c, null(), 0, null()), OK);
-        assert_eq!((f.fmi2SetInteger)(sim.c, null(), 0, null()), OK);
-        assert_eq!((f.fmi2SetBoolean)(sim.c, null(), 0, null()), OK);
-        assert_eq!((f.fmi2SetString)(sim.c, null(), 0, null()), OK);
-        assert_eq!(
-            (f.fmi2SetRealInputDerivatives)(sim.c, null(), 0, null(), null()),
-            OK
-        );
-        assert_eq!(
-            (f.fmi2GetRealOutputDerivatives)(sim.c, null(), 0, null(), null_mut()),
-            OK
-        );
-        assert_eq!(
-            (f.fmi2GetDirectionalDerivative)(sim.c, null(), 0, null(), 0, null(), null_mut()),
-            OK
-        );
-    }
-    assert_eq!(sim.values(), values);
-    let after = sim.state_bytes();
-    assert_eq!(
-        state_code(&after),
-        STATE_STEP_COMPLETE,
-        "empty calls leave the instance stepping"
-    );
-    assert_eq!(
-        before, after,
-        "nothing changed, not even the need to recalculate"
-    );
-    assert_eq!(sim.step(t3(), 1e-3), OK);
-    assert!(sim.errors().is_empty(), "{:?}", sim.errors());
 }
 
 #[test]
 fn refused_bad_steps() {
-    check_refusal(
-        "wrong communication point",
-        "fmi2DoStep",
-        "does not continue from the last communication point",
-        to_step_complete,
-        |s| s.step(0.0, 1e-3),
-    );
-    check_refusal(
-        "communication point ahead",
-        "fmi2DoStep",
-        "does not continue",
-        to_step_complete,
-        |s| s.step(t3() + 1e-6, 1e-3),
-    );
-    check_refusal(
-        "communication point behind",
-        "fmi2DoStep",
-        "does not continue",
-        to_step_complete,
-        |s| s.step(t3() - 1e-6, 1e-3),
-    );
-    check_refusal(
-        "NaN communication point",
-        "fmi2DoStep",
-        "currentCommunicationPoint must be finite",
-        to_step_complete,
-        |s| s.step(f64::NAN, 1e-3),
-    );
-    for h in [0.0, -0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+    for model in models() {
         check_refusal(
-            "bad step size",
+            model,
+            "wrong communication point",
             "fmi2DoStep",
-            "communicationStepSize must be finite and > 0",
+            "does not continue from the last communication point",
             to_step_complete,
-            |s| s.step(t3(), h),
+            |s| s.step(0.0, 1e-3),
         );
-    }
-    let with_stop = |s: &mut Sim| {
-        s.init(Some(0.004), 1.0);
-        s.stroke(0.0, &[1e-3; 3]);
-    };
-    check_refusal(
-        "past the stop time",
-        "fmi2DoStep",
-        "would pass the stop time 0.004",
-        with_stop,
-        |s| s.step(t3(), 2e-3),
-    );
-    check_refusal(
-        "one step past the stop time",
-        "fmi2DoStep",
-        "would pass the stop time",
-        |s| s.init(Some(0.01), 1.0),
-        |s| s.step(0.0, 0.02),
-    );
+        check_refusal(
+            model,
+            "communication point ahead",
+            "fmi2DoStep",
+            "does not continue",
+            to_step_complete,
+            |s| s.step(t3() + 1e-6, 1e-3),
+        );
+        check_refusal(
+            model,
+            "communication point behind",
+            "fmi2DoStep",
+            "does not continue",
+            to_step_complete,
+            |s| s.step(t3() - 1e-6, 1e-3),
+        );
+        check_refusal(
+            model,
+            "NaN communication point",
+            "fmi2DoStep",
+            "currentCommunicationPoint must be finite",
+            to_step_complete,
+            |s| s.step(f64::NAN, 1e-3),
+        );
+        for h in [0.0, -0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            check_refusal(
+                model,
+                "bad step size",
+                "fmi2DoStep",
+                "communicationStepSize must be finite and > 0",
+                to_step_complete,
+                |s| s.step(t3(), h),
+            );
+        }
+        let with_stop = |s: &mut Sim| {
+            model.init(s, 0.0, Some(0.004));
+            model.run(s, 0.0, &[1e-3; 3]);
+        };
+        check_refusal(
+            model,
+            "past the stop time",
+            "fmi2DoStep",
+            "would pass the stop time 0.004",
+            with_stop,
+            |s| s.step(t3(), 2e-3),
+        );
+        check_refusal(
+            model,
+            "one step past the stop time",
+            "fmi2DoStep",
+            "would pass the stop time",
+            |s| model.init(s, 0.0, Some(0.01)),
+            |s| s.step(0.0, 0.02),
+        );
 
-    // A master's rounding of the communication point is tolerated, and a
-    // step may end exactly at the stop time; none after it.
-    let mut sim = Sim::new();
-    sim.init(Some(0.004), 1.0);
-    sim.stroke(0.0, &[1e-3; 3]);
-    assert_eq!(
-        sim.step(t3() * (1.0 + 1e-12), 1e-3),
-        OK,
-        "{:?}",
-        sim.errors()
-    );
-    assert_eq!(sim.step(0.004, 1e-6), ERROR, "no step after the stop time");
+        // A master's rounding of the communication point is tolerated, and a
+        // step may end exactly at the stop time; none after it.
+        let mut sim = model.sim("instance");
+        model.init(&mut sim, 0.0, Some(0.004));
+        model.run(&mut sim, 0.0, &[1e-3; 3]);
+        assert_eq!(
+            sim.step(t3() * (1.0 + 1e-12), 1e-3),
+            OK,
+            "{:?}",
+            sim.errors()
+        );
+        assert_eq!(sim.step(0.004, 1e-6), ERROR, "no step after the stop time");
+    }
 }
 
 #[test]
@@ -994,6 +1180,7 @@ fn refused_bad_parameters_at_exit_initialization() {
         }
     };
     check_refusal(
+        damper(),
         "f_c = 0",
         "fmi2ExitInitializationMode",
         "f_c = 0 Hz",
@@ -1001,6 +1188,7 @@ fn refused_bad_parameters_at_exit_initialization() {
         |s| s.exit(),
     );
     check_refusal(
+        damper(),
         "a0 = 0",
         "fmi2ExitInitializationMode",
         "a0 = 0 s/m",
@@ -1008,6 +1196,7 @@ fn refused_bad_parameters_at_exit_initialization() {
         |s| s.exit(),
     );
     check_refusal(
+        damper(),
         "f_c = 0 set in init mode",
         "fmi2ExitInitializationMode",
         "f_c = 0 Hz",
@@ -1026,111 +1215,119 @@ fn refused_bad_parameters_at_exit_initialization() {
     assert!(sim.errors().is_empty());
 }
 
+/// The value reference of the first variable of `kind` (any one if the model
+/// has none: the NULL array is refused before the reference is looked up).
+fn first_vr(model: &Declared, kind: VariableType) -> u32 {
+    model.find(kind, |_| true).map_or(1, |v| v.value_reference)
+}
+
 #[test]
 fn refused_unknown_status_kinds_and_unsupported_queries() {
-    for kind in [-1, 4, 99, c_int::MAX] {
+    for model in models() {
+        for kind in [-1, 4, 99, c_int::MAX] {
+            check_refusal(
+                model,
+                "real status",
+                "fmi2GetRealStatus",
+                "unknown fmi2StatusKind",
+                to_step_complete,
+                |s| s.real_status(kind).0,
+            );
+            check_refusal(
+                model,
+                "status",
+                "fmi2GetStatus",
+                "unknown fmi2StatusKind",
+                to_step_complete,
+                |s| s.status(kind).0,
+            );
+            check_refusal(
+                model,
+                "boolean status",
+                "fmi2GetBooleanStatus",
+                "unknown fmi2StatusKind",
+                to_terminated,
+                |s| s.boolean_status(kind).0,
+            );
+            check_refusal(
+                model,
+                "integer status",
+                "fmi2GetIntegerStatus",
+                "unknown fmi2StatusKind",
+                to_step_complete,
+                |s| s.integer_status(kind).0,
+            );
+            check_refusal(
+                model,
+                "string status",
+                "fmi2GetStringStatus",
+                "unknown fmi2StatusKind",
+                to_step_complete,
+                |s| s.string_status(kind).0,
+            );
+        }
+        let v = model.input().value_reference;
+        let f = model.output().value_reference;
+        let a0 = model.fixed_parameter().value_reference;
+        for (what, needle, unknown, known, seed) in [
+            ("of an input", "is not an output", v, v, 1.0),
+            ("with respect to a parameter", "is not an input", f, a0, 1.0),
+            ("with a NaN seed", "seeds must be finite", f, v, f64::NAN),
+        ] {
+            check_refusal(
+                model,
+                &format!("directional derivative {what}"),
+                "fmi2GetDirectionalDerivative",
+                needle,
+                to_step_complete,
+                |s| s.directional_derivative(&[unknown], &[known], &[seed]).0,
+            );
+        }
+        let max_order = model.model.info.capabilities.max_output_derivative_order;
+        for (what, needle, output, order) in [
+            (
+                "second output derivative",
+                format!("maxOutputDerivativeOrder is {max_order}"),
+                f,
+                max_order as i32 + 1,
+            ),
+            (
+                "output derivative of an input",
+                "is not an output".to_string(),
+                v,
+                1,
+            ),
+        ] {
+            check_refusal(
+                model,
+                what,
+                "fmi2GetRealOutputDerivatives",
+                &needle,
+                to_step_complete,
+                |s| s.output_derivatives(&[output], &[order]).0,
+            );
+        }
         check_refusal(
-            "real status",
-            "fmi2GetRealStatus",
-            "unknown fmi2StatusKind",
+            model,
+            "serialize with a wrong size",
+            "fmi2SerializeFMUstate",
+            "ask fmi2SerializedFMUstateSize",
             to_step_complete,
-            |s| s.real_status(kind).0,
-        );
-        check_refusal(
-            "status",
-            "fmi2GetStatus",
-            "unknown fmi2StatusKind",
-            to_step_complete,
-            |s| s.status(kind).0,
-        );
-        check_refusal(
-            "boolean status",
-            "fmi2GetBooleanStatus",
-            "unknown fmi2StatusKind",
-            to_terminated,
-            |s| s.boolean_status(kind).0,
-        );
-        check_refusal(
-            "integer status",
-            "fmi2GetIntegerStatus",
-            "unknown fmi2StatusKind",
-            to_step_complete,
-            |s| s.integer_status(kind).0,
-        );
-        check_refusal(
-            "string status",
-            "fmi2GetStringStatus",
-            "unknown fmi2StatusKind",
-            to_step_complete,
-            |s| s.string_status(kind).0,
+            |s| {
+                let state = s.save();
+                let mut buffer = vec![0u8; 8];
+                // SAFETY: a buffer of the size passed.
+                unsafe {
+                    (fmi().fmi2SerializeFMUstate)(
+                        s.c,
+                        state,
+                        buffer.as_mut_ptr() as *mut c_char,
+                        buffer.len(),
+                    )
+                }
+            },
         );
     }
-    for (what, needle, unknown, known, seed) in [
-        ("of an input", "is not an output", vr::V, vr::V, 1.0),
-        (
-            "with respect to a parameter",
-            "is not an input",
-            vr::F,
-            vr::A0,
-            1.0,
-        ),
-        (
-            "with a NaN seed",
-            "seeds must be finite",
-            vr::F,
-            vr::V,
-            f64::NAN,
-        ),
-    ] {
-        check_refusal(
-            &format!("directional derivative {what}"),
-            "fmi2GetDirectionalDerivative",
-            needle,
-            to_step_complete,
-            |s| s.directional_derivative(&[unknown], &[known], &[seed]).0,
-        );
-    }
-    for (what, needle, output, order) in [
-        (
-            "second output derivative",
-            "maxOutputDerivativeOrder is 1",
-            vr::F,
-            2,
-        ),
-        (
-            "output derivative of an input",
-            "is not an output",
-            vr::V,
-            1,
-        ),
-    ] {
-        check_refusal(
-            what,
-            "fmi2GetRealOutputDerivatives",
-            needle,
-            to_step_complete,
-            |s| s.output_derivatives(&[output], &[order]).0,
-        );
-    }
-    check_refusal(
-        "serialize with a wrong size",
-        "fmi2SerializeFMUstate",
-        "ask fmi2SerializedFMUstateSize",
-        to_step_complete,
-        |s| {
-            let state = s.save();
-            let mut buffer = vec![0u8; 8];
-            // SAFETY: a buffer of the size passed.
-            unsafe {
-                (fmi().fmi2SerializeFMUstate)(
-                    s.c,
-                    state,
-                    buffer.as_mut_ptr() as *mut c_char,
-                    buffer.len(),
-                )
-            }
-        },
-    );
 }
 
 // ---- instantiation ---------------------------------------------------------------------
@@ -1158,34 +1355,15 @@ fn instantiate_refuses_what_it_cannot_serve_and_accepts_file_uris() {
     );
     assert_instantiate_error(
         &log,
-        "damper",
+        "instance",
         &format!("GUID {wrong} matches none of this binary's FMUs"),
     );
-    assert!(
-        log[0].message.contains(GUID),
-        "the message lists the GUIDs this binary serves: {log:?}"
-    );
-
-    let log = refused_instantiation(
-        Options {
-            fmu_type: MODEL_EXCHANGE,
-            ..Options::default()
-        },
-        |_| {},
-    );
-    assert_instantiate_error(
-        &log,
-        "damper",
-        "fmuType 0 requested, but this FMU implements only Co-Simulation",
-    );
-    let log = refused_instantiation(
-        Options {
-            fmu_type: 7,
-            ..Options::default()
-        },
-        |_| {},
-    );
-    assert_instantiate_error(&log, "damper", "fmuType 7");
+    for model in models() {
+        assert!(
+            log[0].message.contains(model.guid()),
+            "the message lists the GUIDs this binary serves: {log:?}"
+        );
+    }
     let log = refused_instantiation(
         Options {
             guid: None,
@@ -1193,109 +1371,136 @@ fn instantiate_refuses_what_it_cannot_serve_and_accepts_file_uris() {
         },
         |_| {},
     );
-    assert_instantiate_error(&log, "damper", "fmuGUID is NULL");
-    let log = refused_instantiation(
-        Options {
-            name: None,
+    assert_instantiate_error(&log, "instance", "fmuGUID is NULL");
+
+    for model in models() {
+        let options = || Options {
+            guid: Some(model.guid()),
             ..Options::default()
-        },
-        |_| {},
-    );
-    assert_instantiate_error(&log, "", "instanceName is NULL");
-    let log = refused_instantiation(Options::default(), |c| c.allocate_memory = None);
-    assert_instantiate_error(
-        &log,
-        "damper",
-        "allocateMemory and freeMemory must not be NULL",
-    );
-    let log = refused_instantiation(Options::default(), |c| c.free_memory = None);
-    assert_instantiate_error(
-        &log,
-        "damper",
-        "allocateMemory and freeMemory must not be NULL",
-    );
-    // Without a logger there is nobody to tell.
-    let log = refused_instantiation(Options::default(), |c| c.logger = None);
-    assert!(log.is_empty());
-
-    // NULL callbacks struct, and one that is misaligned.
-    let guid = CString::new(GUID).unwrap();
-    // SAFETY: the FMU must refuse these pointers without reading through them.
-    let c = unsafe {
-        (fmi().fmi2Instantiate)(
-            c"x".as_ptr(),
-            CO_SIMULATION,
-            guid.as_ptr(),
-            null(),
-            null(),
-            0,
-            0,
-        )
-    };
-    assert!(c.is_null());
-    let storage = [0u64; 8];
-    let misaligned = (storage.as_ptr() as *const u8).wrapping_add(1) as *const _;
-    // SAFETY: as above.
-    let c = unsafe {
-        (fmi().fmi2Instantiate)(
-            c"x".as_ptr(),
-            CO_SIMULATION,
-            guid.as_ptr(),
-            null(),
-            misaligned,
-            0,
-            0,
-        )
-    };
-    assert!(c.is_null());
-
-    // Resource locations in every file-URI form, and none: accepted silently.
-    for resources in [
-        Some("file:///tmp/a%20b/res"),
-        Some("file:/tmp/a b/res"),
-        Some("file://localhost/tmp/x"),
-        Some("file:///tmp/100%25/r"),
-        None,
-    ] {
-        let mut sim = Sim::instantiate(
+        };
+        let log = refused_instantiation(
             Options {
-                resources,
-                ..Options::default()
+                fmu_type: MODEL_EXCHANGE,
+                ..options()
             },
             |_| {},
-        )
-        .unwrap_or_else(|log| panic!("{resources:?} refused: {log:?}"));
-        assert!(
-            sim.log.all().is_empty(),
-            "{resources:?}: {:?}",
-            sim.log.all()
         );
-        sim.init(Some(0.01), 1.0);
-        sim.stroke(0.0, &[1e-3; 5]);
-    }
-    // A location that is not a local file URI is not needed: a warning, and the instance works.
-    for resources in [
-        "http://example.org/res",
-        "file://otherhost/x",
-        "relative/path",
-    ] {
-        let mut sim = Sim::instantiate(
+        assert_instantiate_error(
+            &log,
+            "instance",
+            "fmuType 0 requested, but this FMU implements only Co-Simulation",
+        );
+        let log = refused_instantiation(
             Options {
-                resources: Some(resources),
-                ..Options::default()
+                fmu_type: 7,
+                ..options()
             },
             |_| {},
-        )
-        .expect("instantiated");
-        let log = sim.log.take();
-        assert!(
-            log.iter().any(|e| e.status == WARNING
-                && e.category == "logStatusWarning"
-                && e.message.contains("is not a file URI")),
-            "{resources}: {log:?}"
         );
-        sim.init(None, 1.0);
-        sim.stroke(0.0, &[1e-3; 2]);
+        assert_instantiate_error(&log, "instance", "fmuType 7");
+        let log = refused_instantiation(
+            Options {
+                name: None,
+                ..options()
+            },
+            |_| {},
+        );
+        assert_instantiate_error(&log, "", "instanceName is NULL");
+        let log = refused_instantiation(options(), |c| c.allocate_memory = None);
+        assert_instantiate_error(
+            &log,
+            "instance",
+            "allocateMemory and freeMemory must not be NULL",
+        );
+        let log = refused_instantiation(options(), |c| c.free_memory = None);
+        assert_instantiate_error(
+            &log,
+            "instance",
+            "allocateMemory and freeMemory must not be NULL",
+        );
+        // Without a logger there is nobody to tell.
+        let log = refused_instantiation(options(), |c| c.logger = None);
+        assert!(log.is_empty());
+
+        // NULL callbacks struct, and one that is misaligned.
+        let guid = CString::new(model.guid()).unwrap();
+        // SAFETY: the FMU must refuse these pointers without reading through them.
+        let c = unsafe {
+            (fmi().fmi2Instantiate)(
+                c"x".as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                null(),
+                null(),
+                0,
+                0,
+            )
+        };
+        assert!(c.is_null());
+        let storage = [0u64; 8];
+        let misaligned = (storage.as_ptr() as *const u8).wrapping_add(1) as *const _;
+        // SAFETY: as above.
+        let c = unsafe {
+            (fmi().fmi2Instantiate)(
+                c"x".as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                null(),
+                misaligned,
+                0,
+                0,
+            )
+        };
+        assert!(c.is_null());
+
+        // Resource locations in every file-URI form, and none: accepted silently.
+        for resources in [
+            Some("file:///tmp/a%20b/res"),
+            Some("file:/tmp/a b/res"),
+            Some("file://localhost/tmp/x"),
+            Some("file:///tmp/100%25/r"),
+            None,
+        ] {
+            let mut sim = Sim::instantiate(
+                Options {
+                    resources,
+                    ..options()
+                },
+                |_| {},
+            )
+            .unwrap_or_else(|log| panic!("{resources:?} refused: {log:?}"));
+            assert!(
+                sim.log.all().is_empty(),
+                "{resources:?}: {:?}",
+                sim.log.all()
+            );
+            model.init(&mut sim, 0.0, Some(0.01));
+            model.run(&mut sim, 0.0, &[1e-3; 5]);
+        }
+        // A location that is not a local file URI is not needed: a warning, and the instance works.
+        for resources in [
+            "http://example.org/res",
+            "file://otherhost/x",
+            "relative/path",
+        ] {
+            let mut sim = Sim::instantiate(
+                Options {
+                    resources: Some(resources),
+                    ..options()
+                },
+                |_| {},
+            )
+            .expect("instantiated");
+            let log = sim.log.take();
+            assert!(
+                log.iter().any(|e| e.status == WARNING
+                    && e.category == "logStatusWarning"
+                    && e.message.contains("is not a file URI")),
+                "{resources}: {log:?}"
+            );
+            model.init(&mut sim, 0.0, None);
+            model.run(&mut sim, 0.0, &[1e-3; 2]);
+        }
     }
 }
 
@@ -1483,42 +1688,45 @@ fn messages_with_percent_signs_arrive_intact() {
         "{log:?}"
     );
 
-    // User text in a warning: an unknown log category.
-    let mut sim = Sim::named("100% damper");
-    assert_eq!(sim.set_debug_logging(true, &["log%s%n%x"]), WARNING);
-    let log = sim.log.take();
-    assert_eq!(log.len(), 1, "{log:?}");
-    assert_eq!(
-        (
-            log[0].status,
-            log[0].category.as_str(),
-            log[0].format.as_str()
-        ),
-        (WARNING, "logStatusWarning", "%s")
-    );
-    assert_eq!(log[0].instance, "100% damper");
-    assert!(
-        log[0]
-            .message
-            .contains(r#"unknown log categories ["log%s%n%x"] ignored"#),
-        "{log:?}"
-    );
+    for model in models() {
+        // User text in a warning: an unknown log category.
+        let mut sim = model.sim("100% instance");
+        assert_eq!(sim.set_debug_logging(true, &["log%s%n%x"]), WARNING);
+        let log = sim.log.take();
+        assert_eq!(log.len(), 1, "{log:?}");
+        assert_eq!(
+            (
+                log[0].status,
+                log[0].category.as_str(),
+                log[0].format.as_str()
+            ),
+            (WARNING, "logStatusWarning", "%s")
+        );
+        assert_eq!(log[0].instance, "100% instance");
+        assert!(
+            log[0]
+                .message
+                .contains(r#"unknown log categories ["log%s%n%x"] ignored"#),
+            "{log:?}"
+        );
 
-    // User text in a resource location.
-    let sim = Sim::instantiate(
-        Options {
-            resources: Some("http://h/%s%n"),
-            ..Options::default()
-        },
-        |_| {},
-    )
-    .unwrap();
-    let log = sim.log.all();
-    assert!(
-        log.iter()
-            .any(|e| e.format == "%s" && e.message.contains("\"http://h/%s%n\"")),
-        "{log:?}"
-    );
+        // User text in a resource location.
+        let sim = Sim::instantiate(
+            Options {
+                resources: Some("http://h/%s%n"),
+                guid: Some(model.guid()),
+                ..Options::default()
+            },
+            |_| {},
+        )
+        .unwrap();
+        let log = sim.log.all();
+        assert!(
+            log.iter()
+                .any(|e| e.format == "%s" && e.message.contains("\"http://h/%s%n\"")),
+            "{log:?}"
+        );
+    }
 }
 
 #[test]
@@ -1531,69 +1739,99 @@ fn debug_logging_switches_categories() {
             .collect::<Vec<_>>()
     };
 
-    // loggingOn = false: no call logging.
-    let mut sim = Sim::new();
-    to_step_complete(&mut sim);
-    assert_eq!(sim.step(t3(), 1e-3), OK);
-    assert!(sim.log.take().is_empty());
+    for model in models() {
+        // loggingOn = false: no call logging.
+        let mut sim = model.sim("instance");
+        to_step_complete(&mut sim);
+        assert_eq!(sim.step(t3(), 1e-3), OK);
+        assert!(sim.log.take().is_empty());
 
-    // logCalls on: the next fmi2DoStep is logged with its arguments.
-    assert_eq!(sim.set_debug_logging(true, &["logCalls"]), OK);
-    sim.log.take();
-    let t = t3() + 1e-3;
-    assert_eq!(sim.step(t, 1e-3), OK);
-    let log = sim.log.take();
-    let logged = calls(&log);
-    assert_eq!(logged.len(), 1, "{log:?}");
-    assert_eq!(logged[0].status, OK);
-    assert_eq!(logged[0].format, "%s");
-    assert_eq!(
-        logged[0].message,
-        format!(
-            "fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize=0.001, noSetFMUStatePriorToCurrentPoint=false)"
+        // logCalls on: the next fmi2DoStep is logged with its arguments.
+        assert_eq!(sim.set_debug_logging(true, &["logCalls"]), OK);
+        sim.log.take();
+        let t = t3() + 1e-3;
+        assert_eq!(sim.step(t, 1e-3), OK);
+        let log = sim.log.take();
+        let logged = calls(&log);
+        assert_eq!(logged.len(), 1, "{log:?}");
+        assert_eq!(logged[0].status, OK);
+        assert_eq!(logged[0].format, "%s");
+        assert_eq!(
+            logged[0].message,
+            format!(
+                "fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize=0.001, noSetFMUStatePriorToCurrentPoint=false)"
+            )
+        );
+        let input = model.input().value_reference;
+        sim.set(&[input], &[0.25]);
+        let set = format!("fmi2SetReal(vr=[{input}], value=[0.25])");
+        assert!(calls(&sim.log.take()).iter().any(|e| e.message == set));
+
+        // An unknown category: fmi2Warning, and the known ones still apply.
+        assert_eq!(
+            sim.set_debug_logging(false, &["logCalls", "noSuchCategory"]),
+            WARNING
+        );
+        let log = sim.log.take();
+        assert!(
+            log.iter().any(|e| e.status == WARNING
+                && e.category == "logStatusWarning"
+                && e.message.contains("noSuchCategory")),
+            "{log:?}"
+        );
+        assert_eq!(sim.step(t + 1e-3, 1e-3), OK);
+        assert!(
+            calls(&sim.log.take()).is_empty(),
+            "logCalls was switched off"
+        );
+
+        // loggingOn = false with no categories: everything optional off, errors still arrive.
+        assert_eq!(sim.set_debug_logging(true, &[]), OK);
+        assert_eq!(sim.set_debug_logging(false, &[]), OK);
+        sim.log.take();
+        assert_eq!(sim.step(t + 2e-3, 1e-3), OK);
+        assert!(sim.log.take().is_empty());
+        assert_eq!(sim.get_real(&[12345]).0, ERROR);
+        assert_error_logged(
+            &sim.log.take(),
+            "instance",
+            "fmi2GetReal",
+            "unknown value reference 12345",
+        );
+
+        // loggingOn at instantiation turns on calls and events; every category
+        // used is a declared one.
+        let mut sim = Sim::instantiate(
+            Options {
+                logging_on: true,
+                guid: Some(model.guid()),
+                ..Options::default()
+            },
+            |_| {},
         )
-    );
-    sim.set(&[vr::V], &[0.25]);
-    assert!(
-        calls(&sim.log.take())
-            .iter()
-            .any(|e| e.message == "fmi2SetReal(vr=[1], value=[0.25])")
-    );
+        .unwrap();
+        model.init(&mut sim, 0.0, None);
+        model.run(&mut sim, 0.0, &[1e-3; 250]);
+        let log = sim.log.take();
+        assert!(
+            log.iter().any(|e| e.category == "logCalls"
+                && e.message.starts_with("fmi2ExitInitializationMode("))
+        );
+        for e in &log {
+            assert!(
+                categories.contains(&e.category.as_str()),
+                "undeclared category {e:?}"
+            );
+            assert_eq!(e.format, "%s");
+        }
+        // logAll off leaves only errors.
+        assert_eq!(sim.set_debug_logging(false, &["logAll"]), OK);
+        sim.log.take();
+        model.run(&mut sim, 0.25, &[1e-3; 100]);
+        assert!(sim.log.take().is_empty());
+    }
 
-    // An unknown category: fmi2Warning, and the known ones still apply.
-    assert_eq!(
-        sim.set_debug_logging(false, &["logCalls", "noSuchCategory"]),
-        WARNING
-    );
-    let log = sim.log.take();
-    assert!(
-        log.iter().any(|e| e.status == WARNING
-            && e.category == "logStatusWarning"
-            && e.message.contains("noSuchCategory")),
-        "{log:?}"
-    );
-    assert_eq!(sim.step(t + 1e-3, 1e-3), OK);
-    assert!(
-        calls(&sim.log.take()).is_empty(),
-        "logCalls was switched off"
-    );
-
-    // loggingOn = false with no categories: everything optional off, errors still arrive.
-    assert_eq!(sim.set_debug_logging(true, &[]), OK);
-    assert_eq!(sim.set_debug_logging(false, &[]), OK);
-    sim.log.take();
-    assert_eq!(sim.step(t + 2e-3, 1e-3), OK);
-    assert!(sim.log.take().is_empty());
-    assert_eq!(sim.get_real(&[12345]).0, ERROR);
-    assert_error_logged(
-        &sim.log.take(),
-        "damper",
-        "fmi2GetReal",
-        "unknown value reference 12345",
-    );
-
-    // loggingOn at instantiation turns on calls and events; every category
-    // used is a declared one.
+    // MRDamper's events: the hysteresis branch switches within a cycle.
     let mut sim = Sim::instantiate(
         Options {
             logging_on: true,
@@ -1605,11 +1843,6 @@ fn debug_logging_switches_categories() {
     sim.init(None, 1.0);
     sim.stroke(0.0, &[1e-3; 250]); // more than a cycle: the branch switches
     let log = sim.log.take();
-    assert!(
-        log.iter()
-            .any(|e| e.category == "logCalls"
-                && e.message.starts_with("fmi2ExitInitializationMode("))
-    );
     let events: Vec<_> = log.iter().filter(|e| e.category == "logEvents").collect();
     assert!(
         events.len() >= 2,
@@ -1620,18 +1853,6 @@ fn debug_logging_switches_categories() {
             .iter()
             .all(|e| e.status == OK && e.message.contains("hysteresis branch now"))
     );
-    for e in &log {
-        assert!(
-            categories.contains(&e.category.as_str()),
-            "undeclared category {e:?}"
-        );
-        assert_eq!(e.format, "%s");
-    }
-    // logAll off leaves only errors.
-    assert_eq!(sim.set_debug_logging(false, &["logAll"]), OK);
-    sim.log.take();
-    sim.stroke(0.25, &[1e-3; 100]);
-    assert!(sim.log.take().is_empty());
 }
 
 // ---- FMU states ------------------------------------------------------------------------
@@ -1645,66 +1866,73 @@ fn steps_a() -> Vec<f64> {
         .collect()
 }
 
-/// Continue from t with i = 0.3 over `steps`; the rows.
-fn continue_run(sim: &mut Sim, t: f64, steps: &[f64]) -> (f64, Vec<Row>) {
-    sim.set(&[vr::I], &[0.3]);
-    sim.stroke(t, steps)
+/// Continue from t over `steps` with the inputs of the drive at 0.3 of their
+/// size; the records.
+fn continue_run(model: &Declared, sim: &mut Sim, t: f64, steps: &[f64]) -> (f64, Vec<Values>) {
+    model.run_scaled(sim, t, steps, 0.3)
 }
 
 #[test]
 fn fmu_state_restores_time_inputs_and_hidden_state_exactly() {
-    let mut sim = Sim::new();
-    sim.init(None, 1.0);
-    let (t1, _) = sim.stroke(0.0, &steps_a());
-    sim.set(&[vr::V], &[stroke_velocity(t1)]);
-    let values_t1 = sim.values();
-    let state = sim.save();
+    for model in models() {
+        let mut sim = model.sim("instance");
+        model.init(&mut sim, 0.0, None);
+        let (t1, _) = model.run(&mut sim, 0.0, &steps_a());
+        let (inputs, inputs_t1) = model.drive_at(t1, 1.0);
+        sim.set(&inputs, &inputs_t1);
+        let values_t1 = sim.values();
+        let state = sim.save();
 
-    let (t2, rows_a) = continue_run(&mut sim, t1, &steps_a());
-    assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t2));
-    assert_ne!(sim.values(), values_t1);
+        let (t2, rows_a) = continue_run(model, &mut sim, t1, &steps_a());
+        assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t2));
+        assert_ne!(sim.values(), values_t1);
 
-    for _ in 0..2 {
+        for _ in 0..2 {
+            assert_eq!(sim.set_state(state), OK);
+            assert_eq!(
+                sim.real_status(LAST_SUCCESSFUL_TIME),
+                (OK, t1),
+                "time restored"
+            );
+            assert_eq!(
+                sim.get_real(&inputs),
+                (OK, inputs_t1.clone()),
+                "inputs restored"
+            );
+            assert_eq!(
+                sim.values(),
+                values_t1,
+                "every variable restored bit for bit"
+            );
+            let (t2b, rows_b) = continue_run(model, &mut sim, t1, &steps_a());
+            assert_eq!(t2b, t2);
+            assert!(rows_a == rows_b, "the continued run is bit-identical");
+        }
+
+        // fmi2GetFMUstate into an existing state updates it in place.
+        let mut same = state;
+        assert_eq!(sim.get_state(&mut same), OK);
+        assert_eq!(same, state, "the handle is reused");
+        assert_eq!(sim.step(t2, 1e-3), OK);
         assert_eq!(sim.set_state(state), OK);
         assert_eq!(
             sim.real_status(LAST_SUCCESSFUL_TIME),
-            (OK, t1),
-            "time restored"
+            (OK, t2),
+            "the state now holds t2"
         );
-        assert_eq!(sim.get_real(&[vr::I]), (OK, vec![1.0]), "inputs restored");
+
+        // States work in every state but Fatal, and restore the FMI state too.
+        let mut fresh = model.sim("fresh");
+        let instantiated = fresh.save();
+        to_step_complete(&mut fresh);
+        assert_eq!(fresh.set_state(instantiated), OK);
+        assert_eq!(state_code(&fresh.state_bytes()), STATE_INSTANTIATED);
         assert_eq!(
-            sim.values(),
-            values_t1,
-            "every variable restored bit for bit"
+            fresh.step(0.0, 1e-3),
+            ERROR,
+            "back in Instantiated, stepping is illegal"
         );
-        let (t2b, rows_b) = continue_run(&mut sim, t1, &steps_a());
-        assert_eq!(t2b, t2);
-        assert!(rows_a == rows_b, "the continued run is bit-identical");
     }
-
-    // fmi2GetFMUstate into an existing state updates it in place.
-    let mut same = state;
-    assert_eq!(sim.get_state(&mut same), OK);
-    assert_eq!(same, state, "the handle is reused");
-    assert_eq!(sim.step(t2, 1e-3), OK);
-    assert_eq!(sim.set_state(state), OK);
-    assert_eq!(
-        sim.real_status(LAST_SUCCESSFUL_TIME),
-        (OK, t2),
-        "the state now holds t2"
-    );
-
-    // States work in every state but Fatal, and restore the FMI state too.
-    let mut fresh = Sim::new();
-    let instantiated = fresh.save();
-    to_step_complete(&mut fresh);
-    assert_eq!(fresh.set_state(instantiated), OK);
-    assert_eq!(state_code(&fresh.state_bytes()), STATE_INSTANTIATED);
-    assert_eq!(
-        fresh.step(0.0, 1e-3),
-        ERROR,
-        "back in Instantiated, stepping is illegal"
-    );
 }
 
 /// The branch relay remembers the velocity extreme it measures from. Saved
@@ -1752,254 +1980,279 @@ fn fmu_state_restores_the_branch_memory() {
 
 #[test]
 fn serialized_state_round_trips_within_and_across_instances() {
-    let mut sim = Sim::new();
-    sim.init(None, 1.0);
-    let (t1, _) = sim.stroke(0.0, &steps_a());
-    let state = sim.save();
-    let (_, bytes) = sim.serialize(state);
-    let (_, rows_a) = continue_run(&mut sim, t1, &steps_a());
+    for model in models() {
+        let mut sim = model.sim("instance");
+        model.init(&mut sim, 0.0, None);
+        let (t1, _) = model.run(&mut sim, 0.0, &steps_a());
+        let state = sim.save();
+        let (_, bytes) = sim.serialize(state);
+        let (_, rows_a) = continue_run(model, &mut sim, t1, &steps_a());
 
-    // Back into the same instance, as a new state.
-    let mut copy = null_mut();
-    assert_eq!(sim.deserialize(&bytes, &mut copy), OK);
-    assert!(!copy.is_null() && copy != state);
-    assert_eq!(
-        sim.serialize(copy),
-        (OK, bytes.clone()),
-        "serialize(deserialize(b)) == b"
-    );
-    assert_eq!(sim.set_state(copy), OK);
-    assert!(continue_run(&mut sim, t1, &steps_a()).1 == rows_a);
+        // Back into the same instance, as a new state.
+        let mut copy = null_mut();
+        assert_eq!(sim.deserialize(&bytes, &mut copy), OK);
+        assert!(!copy.is_null() && copy != state);
+        assert_eq!(
+            sim.serialize(copy),
+            (OK, bytes.clone()),
+            "serialize(deserialize(b)) == b"
+        );
+        assert_eq!(sim.set_state(copy), OK);
+        assert!(continue_run(model, &mut sim, t1, &steps_a()).1 == rows_a);
 
-    // Into an existing state in place.
-    let mut target = sim.save();
-    let before = target;
-    assert_eq!(sim.deserialize(&bytes, &mut target), OK);
-    assert_eq!(target, before);
-    assert_eq!(sim.set_state(target), OK);
-    assert!(continue_run(&mut sim, t1, &steps_a()).1 == rows_a);
+        // Into an existing state in place.
+        let mut target = sim.save();
+        let before = target;
+        assert_eq!(sim.deserialize(&bytes, &mut target), OK);
+        assert_eq!(target, before);
+        assert_eq!(sim.set_state(target), OK);
+        assert!(continue_run(model, &mut sim, t1, &steps_a()).1 == rows_a);
 
-    // Into another instance that has only been instantiated.
-    let mut other = Sim::named("other");
-    let mut restored = null_mut();
-    assert_eq!(other.deserialize(&bytes, &mut restored), OK);
-    assert_eq!(other.set_state(restored), OK);
-    assert_eq!(other.real_status(LAST_SUCCESSFUL_TIME), (OK, t1));
-    assert!(continue_run(&mut other, t1, &steps_a()).1 == rows_a);
-    assert!(other.errors().is_empty() && sim.errors().is_empty());
+        // Into another instance that has only been instantiated.
+        let mut other = model.sim("other");
+        let mut restored = null_mut();
+        assert_eq!(other.deserialize(&bytes, &mut restored), OK);
+        assert_eq!(other.set_state(restored), OK);
+        assert_eq!(other.real_status(LAST_SUCCESSFUL_TIME), (OK, t1));
+        assert!(continue_run(model, &mut other, t1, &steps_a()).1 == rows_a);
+        assert!(other.errors().is_empty() && sim.errors().is_empty());
+    }
 }
 
 #[test]
 fn corrupt_serialized_states_are_refused() {
-    let mut sim = Sim::new();
-    to_step_complete(&mut sim);
-    let good = sim.state_bytes();
-    let offset = state_code_offset(&good);
+    for model in models() {
+        let mut sim = model.sim("instance");
+        to_step_complete(&mut sim);
+        let good = sim.state_bytes();
+        let offset = state_code_offset(&good);
 
-    let deserialize = |bytes: Vec<u8>| {
-        move |s: &mut Sim| {
-            let mut state = null_mut();
-            let status = s.deserialize(&bytes, &mut state);
-            assert!(state.is_null(), "no state is handed out for refused bytes");
-            status
-        }
-    };
-    let with = |k: usize, byte: u8| {
-        let mut b = good.clone();
-        b[k] = byte;
-        b
-    };
-    let call = "fmi2DeSerializeFMUstate";
-    check_refusal(
-        "garbage",
-        call,
-        "not a serialized FMU state of ours",
-        to_step_complete,
-        deserialize(b"definitely not a state".to_vec()),
-    );
-    check_refusal(
-        "empty",
-        call,
-        "truncated",
-        to_step_complete,
-        deserialize(Vec::new()),
-    );
-    check_refusal(
-        "truncated",
-        call,
-        "truncated",
-        to_step_complete,
-        deserialize(good[..good.len() / 2].to_vec()),
-    );
-    let next_version = mr_suspension::fmi::state::FORMAT_VERSION + 1;
-    check_refusal(
-        "other version",
-        call,
-        &format!("format version {next_version} is not supported"),
-        to_step_complete,
-        deserialize(with(8, next_version as u8)),
-    );
-    let mut other_guid = good.clone();
-    let hex = 16 + 1; // first hex digit of the GUID, after "{"
-    other_guid[hex] = if other_guid[hex] == b'0' { b'1' } else { b'0' };
-    let foreign = String::from_utf8(other_guid[16..offset].to_vec()).unwrap();
-    check_refusal(
-        "other GUID",
-        call,
-        &format!("belongs to the FMU with GUID {foreign}, not {GUID}"),
-        to_step_complete,
-        deserialize(other_guid),
-    );
-    let mut trailing = good.clone();
-    trailing.push(0);
-    check_refusal(
-        "trailing byte",
-        call,
-        "1 unexpected bytes",
-        to_step_complete,
-        deserialize(trailing),
-    );
-    check_refusal(
-        "Fatal state code",
-        call,
-        "invalid FMI state",
-        to_step_complete,
-        deserialize(with(offset, 6)),
-    );
-    check_refusal(
-        "unknown state code",
-        call,
-        "invalid FMI state",
-        |_| {},
-        deserialize(with(offset, 9)),
-    );
-    let mut nan_time = good.clone();
-    nan_time[offset + 1..offset + 9].copy_from_slice(&f64::NAN.to_le_bytes());
-    check_refusal(
-        "NaN time",
-        call,
-        "non-finite Real",
-        to_step_complete,
-        deserialize(nan_time),
-    );
-
-    // Every truncation is refused (the instance stays in the Error state,
-    // where deserializing is still allowed), and a good state then recovers it.
-    let saved = sim.save();
-    for n in 0..good.len() {
-        let mut state = null_mut();
-        assert_eq!(
-            sim.deserialize(&good[..n], &mut state),
-            ERROR,
-            "truncation to {n} bytes accepted"
+        let deserialize = |bytes: Vec<u8>| {
+            move |s: &mut Sim| {
+                let mut state = null_mut();
+                let status = s.deserialize(&bytes, &mut state);
+                assert!(state.is_null(), "no state is handed out for refused bytes");
+                status
+            }
+        };
+        let with = |k: usize, byte: u8| {
+            let mut b = good.clone();
+            b[k] = byte;
+            b
+        };
+        let call = "fmi2DeSerializeFMUstate";
+        check_refusal(
+            model,
+            "garbage",
+            call,
+            "not a serialized FMU state of ours",
+            to_step_complete,
+            deserialize(b"definitely not a state".to_vec()),
         );
-        assert!(state.is_null());
+        check_refusal(
+            model,
+            "empty",
+            call,
+            "truncated",
+            to_step_complete,
+            deserialize(Vec::new()),
+        );
+        check_refusal(
+            model,
+            "truncated",
+            call,
+            "truncated",
+            to_step_complete,
+            deserialize(good[..good.len() / 2].to_vec()),
+        );
+        let next_version = mr_suspension::fmi::state::FORMAT_VERSION + 1;
+        check_refusal(
+            model,
+            "other version",
+            call,
+            &format!("format version {next_version} is not supported"),
+            to_step_complete,
+            deserialize(with(8, next_version as u8)),
+        );
+        let mut other_guid = good.clone();
+        let hex = 16 + 1; // first hex digit of the GUID, after "{"
+        other_guid[hex] = if other_guid[hex] == b'0' { b'1' } else { b'0' };
+        let foreign = String::from_utf8(other_guid[16..offset].to_vec()).unwrap();
+        check_refusal(
+            model,
+            "other GUID",
+            call,
+            &format!(
+                "belongs to the FMU with GUID {foreign}, not {}",
+                model.guid()
+            ),
+            to_step_complete,
+            deserialize(other_guid),
+        );
+        let mut trailing = good.clone();
+        trailing.push(0);
+        check_refusal(
+            model,
+            "trailing byte",
+            call,
+            "1 unexpected bytes",
+            to_step_complete,
+            deserialize(trailing),
+        );
+        check_refusal(
+            model,
+            "Fatal state code",
+            call,
+            "invalid FMI state",
+            to_step_complete,
+            deserialize(with(offset, 6)),
+        );
+        check_refusal(
+            model,
+            "unknown state code",
+            call,
+            "invalid FMI state",
+            |_| {},
+            deserialize(with(offset, 9)),
+        );
+        let mut nan_time = good.clone();
+        nan_time[offset + 1..offset + 9].copy_from_slice(&f64::NAN.to_le_bytes());
+        check_refusal(
+            model,
+            "NaN time",
+            call,
+            "non-finite Real",
+            to_step_complete,
+            deserialize(nan_time),
+        );
+
+        // Every truncation is refused (the instance stays in the Error state,
+        // where deserializing is still allowed), and a good state then recovers it.
+        let saved = sim.save();
+        for n in 0..good.len() {
+            let mut state = null_mut();
+            assert_eq!(
+                sim.deserialize(&good[..n], &mut state),
+                ERROR,
+                "truncation to {n} bytes accepted"
+            );
+            assert!(state.is_null());
+        }
+        assert_eq!(state_code(&sim.state_bytes()), STATE_ERROR);
+        assert_eq!(
+            sim.set_state(saved),
+            OK,
+            "fmi2SetFMUstate recovers from the Error state"
+        );
+        assert_eq!(sim.state_bytes(), good);
+        let rows = model.run(&mut sim, t3(), &[1e-3; 5]).1;
+        let mut fresh = model.sim("fresh");
+        to_step_complete(&mut fresh);
+        assert!(rows == model.run(&mut fresh, t3(), &[1e-3; 5]).1);
     }
-    assert_eq!(state_code(&sim.state_bytes()), STATE_ERROR);
-    assert_eq!(
-        sim.set_state(saved),
-        OK,
-        "fmi2SetFMUstate recovers from the Error state"
-    );
-    assert_eq!(sim.state_bytes(), good);
-    let rows = sim.stroke(t3(), &[1e-3; 5]).1;
-    let mut fresh = Sim::new();
-    to_step_complete(&mut fresh);
-    assert!(rows == fresh.stroke(t3(), &[1e-3; 5]).1);
 }
 
 #[test]
 fn foreign_state_pointers_are_refused_and_double_free_is_fine() {
-    let mut other = Sim::named("other");
-    to_step_complete(&mut other);
-    let others_state = other.save() as usize;
+    for model in models() {
+        let mut other = model.sim("other");
+        to_step_complete(&mut other);
+        let others_state = other.save() as usize;
 
-    let not_created = "was not created by this instance or was freed";
-    // The instance under test holds states of its own, so a foreign handle
-    // could be mistaken for one of them.
-    let holding_states = |s: &mut Sim| {
-        to_step_complete(s);
-        s.save();
-        s.save();
-    };
-    check_refusal(
-        "state of another instance",
-        "fmi2SetFMUstate",
-        not_created,
-        holding_states,
-        |s| s.set_state(others_state as *mut c_void),
-    );
-    check_refusal(
-        "freed state",
-        "fmi2SetFMUstate",
-        not_created,
-        holding_states,
-        |s| {
-            let mut state = s.save();
-            let handle = state;
-            assert_eq!(s.free_state(&mut state), OK);
-            s.set_state(handle)
-        },
-    );
-    check_refusal(
-        "pointer to a local",
-        "fmi2SetFMUstate",
-        not_created,
-        holding_states,
-        |s| {
-            let mut local = [0u64; 64];
-            s.set_state(local.as_mut_ptr() as *mut c_void)
-        },
-    );
-    check_refusal(
-        "small integer",
-        "fmi2SetFMUstate",
-        not_created,
-        |s| {
+        let not_created = "was not created by this instance or was freed";
+        // The instance under test holds states of its own, so a foreign handle
+        // could be mistaken for one of them.
+        let holding_states = |s: &mut Sim| {
+            to_step_complete(s);
             s.save();
-        },
-        |s| s.set_state(0x1234 as *mut c_void),
-    );
-    check_refusal(
-        "free a foreign state",
-        "fmi2FreeFMUstate",
-        not_created,
-        holding_states,
-        |s| {
-            let mut state = others_state as *mut c_void;
-            s.free_state(&mut state)
-        },
-    );
-    check_refusal(
-        "size of a foreign state",
-        "fmi2SerializedFMUstateSize",
-        not_created,
-        holding_states,
-        |s| s.serialize(others_state as *mut c_void).0,
-    );
-    check_refusal(
-        "deserialize into a foreign state",
-        "fmi2DeSerializeFMUstate",
-        not_created,
-        holding_states,
-        |s| {
-            let bytes = s.state_bytes();
-            let mut state = others_state as *mut c_void;
-            s.deserialize(&bytes, &mut state)
-        },
-    );
+            s.save();
+        };
+        check_refusal(
+            model,
+            "state of another instance",
+            "fmi2SetFMUstate",
+            not_created,
+            holding_states,
+            |s| s.set_state(others_state as *mut c_void),
+        );
+        check_refusal(
+            model,
+            "freed state",
+            "fmi2SetFMUstate",
+            not_created,
+            holding_states,
+            |s| {
+                let mut state = s.save();
+                let handle = state;
+                assert_eq!(s.free_state(&mut state), OK);
+                s.set_state(handle)
+            },
+        );
+        check_refusal(
+            model,
+            "pointer to a local",
+            "fmi2SetFMUstate",
+            not_created,
+            holding_states,
+            |s| {
+                let mut local = [0u64; 64];
+                s.set_state(local.as_mut_ptr() as *mut c_void)
+            },
+        );
+        check_refusal(
+            model,
+            "small integer",
+            "fmi2SetFMUstate",
+            not_created,
+            |s| {
+                s.save();
+            },
+            |s| s.set_state(0x1234 as *mut c_void),
+        );
+        check_refusal(
+            model,
+            "free a foreign state",
+            "fmi2FreeFMUstate",
+            not_created,
+            holding_states,
+            |s| {
+                let mut state = others_state as *mut c_void;
+                s.free_state(&mut state)
+            },
+        );
+        check_refusal(
+            model,
+            "size of a foreign state",
+            "fmi2SerializedFMUstateSize",
+            not_created,
+            holding_states,
+            |s| s.serialize(others_state as *mut c_void).0,
+        );
+        check_refusal(
+            model,
+            "deserialize into a foreign state",
+            "fmi2DeSerializeFMUstate",
+            not_created,
+            holding_states,
+            |s| {
+                let bytes = s.state_bytes();
+                let mut state = others_state as *mut c_void;
+                s.deserialize(&bytes, &mut state)
+            },
+        );
 
-    // Freeing twice: the first free sets the handle to NULL, the second is a no-op.
-    let mut sim = Sim::new();
-    let mut state = sim.save();
-    assert_eq!(sim.free_state(&mut state), OK);
-    assert!(state.is_null());
-    assert_eq!(sim.free_state(&mut state), OK);
-    // SAFETY: NULL pointer to the handle: nothing to free.
-    assert_eq!(unsafe { (fmi().fmi2FreeFMUstate)(sim.c, null_mut()) }, OK);
-    assert!(sim.errors().is_empty());
-    // The other instance's state is untouched by all of this.
-    assert_eq!(other.set_state(others_state as *mut c_void), OK);
+        // Freeing twice: the first free sets the handle to NULL, the second is a no-op.
+        let mut sim = model.sim("instance");
+        let mut state = sim.save();
+        assert_eq!(sim.free_state(&mut state), OK);
+        assert!(state.is_null());
+        assert_eq!(sim.free_state(&mut state), OK);
+        // SAFETY: NULL pointer to the handle: nothing to free.
+        assert_eq!(unsafe { (fmi().fmi2FreeFMUstate)(sim.c, null_mut()) }, OK);
+        assert!(sim.errors().is_empty());
+        // The other instance's state is untouched by all of this.
+        assert_eq!(other.set_state(others_state as *mut c_void), OK);
+    }
 }
 
 const STATE_FILE_VAR: &str = "MR_SUSPENSION_STATE_FILE";
@@ -2016,59 +2269,77 @@ fn unhex(text: &str) -> Vec<u8> {
         .collect()
 }
 
+/// Every variable as numbers: Reals as bit patterns, then Integers, then Booleans.
+fn record(values: &Values) -> Vec<u64> {
+    values
+        .reals
+        .iter()
+        .copied()
+        .chain(values.integers.iter().map(|&n| n as u32 as u64))
+        .chain(values.booleans.iter().map(|&b| b as u64))
+        .collect()
+}
+
 #[test]
 fn serialized_state_restores_in_another_process() {
-    let mut sim = Sim::new();
-    sim.init(None, 1.0);
-    let (t1, _) = sim.stroke(0.0, &steps_a());
-    let state = sim.save();
-    let (_, bytes) = sim.serialize(state);
+    for model in models() {
+        let mut sim = model.sim("instance");
+        model.init(&mut sim, 0.0, None);
+        let (t1, _) = model.run(&mut sim, 0.0, &steps_a());
+        let state = sim.save();
+        let (_, bytes) = sim.serialize(state);
 
-    // The expected continuation, recorded here: per step t, h, v, the row.
-    let mut lines = vec![format!("{} {}", hex(&bytes), t1.to_bits())];
-    sim.set(&[vr::I], &[0.3]);
-    let mut t = t1;
-    for h in steps_a() {
-        let v = stroke_velocity(t) * 0.7;
-        sim.set(&[vr::V], &[v]);
-        let row = sim.row();
-        let fields: Vec<String> = [t.to_bits(), h.to_bits(), v.to_bits()]
-            .into_iter()
-            .chain(row)
-            .map(|x| x.to_string())
-            .collect();
-        lines.push(fields.join(" "));
-        assert_eq!(sim.step(t, h), OK);
-        t += h;
+        // The expected continuation, recorded here: per step t, h, the
+        // inputs, every variable.
+        let mut lines = vec![format!("{} {} {}", model.guid(), hex(&bytes), t1.to_bits())];
+        let mut t = t1;
+        for h in steps_a() {
+            let (vrs, inputs) = model.drive_at(t, 0.7);
+            sim.set(&vrs, &inputs);
+            let values = sim.values();
+            let fields: Vec<String> = [t.to_bits(), h.to_bits()]
+                .into_iter()
+                .chain(inputs.iter().map(|x| x.to_bits()))
+                .chain(record(&values))
+                .map(|x| x.to_string())
+                .collect();
+            lines.push(fields.join(" "));
+            assert_eq!(sim.step(t, h), OK);
+            t += h;
+        }
+        let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+        let file = dir.join(format!(
+            "state-{}-{}.txt",
+            std::process::id(),
+            model.identifier()
+        ));
+        let done = file.with_extension("done");
+        let _ = std::fs::remove_file(&done);
+        std::fs::write(&file, lines.join("\n")).unwrap();
+
+        let output = std::process::Command::new(std::env::current_exe().unwrap())
+            .args([
+                "--exact",
+                CHILD_TEST,
+                "--ignored",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .env(STATE_FILE_VAR, &file)
+            .output()
+            .expect("spawning the test executable");
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "child failed:\n{stdout}\n{stderr}");
+        assert!(
+            stdout.contains(&format!("test {CHILD_TEST} ... ok")),
+            "the child test did not run:\n{stdout}"
+        );
+        let report = std::fs::read_to_string(&done).expect("the child reports what it verified");
+        assert_eq!(report, format!("verified {} steps", steps_a().len()));
+        let _ = std::fs::remove_file(&file);
+        let _ = std::fs::remove_file(&done);
     }
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
-    let file = dir.join(format!("state-{}.txt", std::process::id()));
-    let done = file.with_extension("done");
-    let _ = std::fs::remove_file(&done);
-    std::fs::write(&file, lines.join("\n")).unwrap();
-
-    let output = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--exact",
-            CHILD_TEST,
-            "--ignored",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env(STATE_FILE_VAR, &file)
-        .output()
-        .expect("spawning the test executable");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "child failed:\n{stdout}\n{stderr}");
-    assert!(
-        stdout.contains(&format!("test {CHILD_TEST} ... ok")),
-        "the child test did not run:\n{stdout}"
-    );
-    let report = std::fs::read_to_string(&done).expect("the child reports what it verified");
-    assert_eq!(report, format!("verified {} steps", steps_a().len()));
-    let _ = std::fs::remove_file(&file);
-    let _ = std::fs::remove_file(&done);
 }
 
 /// Run by `serialized_state_restores_in_another_process` in a child process.
@@ -2082,10 +2353,11 @@ fn child_process_continues_a_serialized_state() {
     let text = std::fs::read_to_string(&file).unwrap();
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().unwrap().split(' ').collect();
-    let bytes = unhex(head[0]);
-    let t1 = f64::from_bits(head[1].parse().unwrap());
+    let model = declared(head[0]);
+    let bytes = unhex(head[1]);
+    let t1 = f64::from_bits(head[2].parse().unwrap());
 
-    let mut sim = Sim::named("child");
+    let mut sim = model.sim("child");
     let mut state = null_mut();
     assert_eq!(
         sim.deserialize(&bytes, &mut state),
@@ -2095,19 +2367,17 @@ fn child_process_continues_a_serialized_state() {
     );
     assert_eq!(sim.set_state(state), OK);
     assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t1));
-    sim.set(&[vr::I], &[0.3]);
+    let inputs = model.drive_at(0.0, 1.0).0;
     let mut count = 0;
     for line in lines {
         let x: Vec<u64> = line.split(' ').map(|f| f.parse().unwrap()).collect();
-        let (t, h, v) = (
-            f64::from_bits(x[0]),
-            f64::from_bits(x[1]),
-            f64::from_bits(x[2]),
-        );
-        sim.set(&[vr::V], &[v]);
+        let (t, h) = (f64::from_bits(x[0]), f64::from_bits(x[1]));
+        let n = inputs.len();
+        let values: Vec<f64> = x[2..2 + n].iter().map(|&b| f64::from_bits(b)).collect();
+        sim.set(&inputs, &values);
         assert_eq!(
-            sim.row()[..],
-            x[3..],
+            record(&sim.values())[..],
+            x[2 + n..],
             "row {count} differs from the parent's"
         );
         assert_eq!(sim.step(t, h), OK);
@@ -2204,36 +2474,38 @@ fn instances_on_threads_at_once_equal_sequential_runs() {
 
 #[test]
 fn status_queries() {
-    let mut sim = Sim::new();
-    to_step_complete(&mut sim);
-    assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t3()));
-    assert_eq!(sim.boolean_status(TERMINATED), (OK, 0));
-    sim.log.take();
-    assert_eq!(
-        sim.status(DO_STEP_STATUS),
-        (DISCARD, -1),
-        "fmi2DoStep never returns fmi2Pending: nothing to report"
-    );
-    let log = sim.log.take();
-    assert!(
-        log.iter().any(|e| e.status == DISCARD
-            && e.category == "logStatusWarning"
-            && e.message.starts_with("fmi2GetStatus: ")),
-        "{log:?}"
-    );
-    assert_eq!(sim.status(PENDING_STATUS), (DISCARD, -1));
-    assert_eq!(sim.real_status(DO_STEP_STATUS).0, DISCARD);
-    assert_eq!(sim.integer_status(LAST_SUCCESSFUL_TIME), (DISCARD, -1));
-    assert_eq!(sim.string_status(PENDING_STATUS), (DISCARD, null()));
-    assert_eq!(sim.boolean_status(DO_STEP_STATUS), (DISCARD, -1));
-    // fmi2Discard from a status query is not an error: stepping goes on.
-    assert_eq!(state_code(&sim.state_bytes()), STATE_STEP_COMPLETE);
-    let (t, _) = sim.stroke(t3(), &[0.3e-3, 2.5e-3]);
-    assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t));
-    assert_eq!(sim.terminate(), OK);
-    assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t));
-    assert_eq!(sim.boolean_status(TERMINATED), (OK, 0));
-    assert!(sim.errors().is_empty());
+    for model in models() {
+        let mut sim = model.sim("instance");
+        to_step_complete(&mut sim);
+        assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t3()));
+        assert_eq!(sim.boolean_status(TERMINATED), (OK, 0));
+        sim.log.take();
+        assert_eq!(
+            sim.status(DO_STEP_STATUS),
+            (DISCARD, -1),
+            "fmi2DoStep never returns fmi2Pending: nothing to report"
+        );
+        let log = sim.log.take();
+        assert!(
+            log.iter().any(|e| e.status == DISCARD
+                && e.category == "logStatusWarning"
+                && e.message.starts_with("fmi2GetStatus: ")),
+            "{log:?}"
+        );
+        assert_eq!(sim.status(PENDING_STATUS), (DISCARD, -1));
+        assert_eq!(sim.real_status(DO_STEP_STATUS).0, DISCARD);
+        assert_eq!(sim.integer_status(LAST_SUCCESSFUL_TIME), (DISCARD, -1));
+        assert_eq!(sim.string_status(PENDING_STATUS), (DISCARD, null()));
+        assert_eq!(sim.boolean_status(DO_STEP_STATUS), (DISCARD, -1));
+        // fmi2Discard from a status query is not an error: stepping goes on.
+        assert_eq!(state_code(&sim.state_bytes()), STATE_STEP_COMPLETE);
+        let (t, _) = model.run(&mut sim, t3(), &[0.3e-3, 2.5e-3]);
+        assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t));
+        assert_eq!(sim.terminate(), OK);
+        assert_eq!(sim.real_status(LAST_SUCCESSFUL_TIME), (OK, t));
+        assert_eq!(sim.boolean_status(TERMINATED), (OK, 0));
+        assert!(sim.errors().is_empty());
+    }
 }
 
 // ---- input derivatives -----------------------------------------------------------------
@@ -2329,6 +2601,7 @@ fn input_derivatives() {
 
     let call = "fmi2SetRealInputDerivatives";
     check_refusal(
+        damper(),
         "order 2",
         call,
         "derivative order 2 of variable v",
@@ -2336,6 +2609,7 @@ fn input_derivatives() {
         |s| s.set_input_derivatives(&[vr::V], &[2], &[1.0]),
     );
     check_refusal(
+        damper(),
         "order 0",
         call,
         "derivative order 0",
@@ -2343,6 +2617,7 @@ fn input_derivatives() {
         |s| s.set_input_derivatives(&[vr::V], &[0], &[1.0]),
     );
     check_refusal(
+        damper(),
         "order 2 of i",
         call,
         "derivative order 2 of variable i",
@@ -2350,6 +2625,7 @@ fn input_derivatives() {
         |s| s.set_input_derivatives(&[vr::I], &[2], &[1.0]),
     );
     check_refusal(
+        damper(),
         "of f",
         call,
         "variable f (valueReference 3) is not a continuous input",
@@ -2357,6 +2633,7 @@ fn input_derivatives() {
         |s| s.set_input_derivatives(&[vr::F], &[1], &[1.0]),
     );
     check_refusal(
+        damper(),
         "of a parameter",
         call,
         "is not a continuous input",
@@ -2364,6 +2641,7 @@ fn input_derivatives() {
         |s| s.set_input_derivatives(&[vr::A0], &[1], &[1.0]),
     );
     check_refusal(
+        damper(),
         "unknown",
         call,
         "unknown value reference 77",
@@ -2371,6 +2649,7 @@ fn input_derivatives() {
         |s| s.set_input_derivatives(&[77], &[1], &[1.0]),
     );
     check_refusal(
+        damper(),
         "NaN",
         call,
         "values must be finite",
@@ -2378,6 +2657,7 @@ fn input_derivatives() {
         |s| s.set_input_derivatives(&[vr::V], &[1], &[f64::NAN]),
     );
     check_refusal(
+        damper(),
         "v then f",
         call,
         "is not a continuous input",

@@ -1,15 +1,19 @@
 //! Support shared by the integration tests: the FMU's shared library loaded
 //! through the project's own importer, one FMU instance with a logger that
-//! records every message raw (format and argument apart), and the checks that
-//! every refused call must pass. `declaration`: the models of the registry
-//! with their declarations' `[testing]` facts.
+//! records every message raw (format and argument apart), and MRDamper's
+//! stroke. Any model of the registry: `declaration` (its `[testing]` facts)
+//! and `any_model` (its normal run and the contract of a refused call).
 #![allow(dead_code, unused_imports)]
 
 #[path = "../../src/bin/fmu/importer.rs"]
 pub mod importer;
 
+pub mod any_model;
 pub mod declaration;
 
+pub use any_model::{
+    check_refusal, model_of, t3, to_initialization_mode, to_step_complete, to_terminated,
+};
 pub use declaration::{Declared, declared, models};
 
 pub use importer::{Binary, Component, DISCARD, ERROR, Functions, OK, Status, WARNING};
@@ -200,7 +204,7 @@ pub struct Options<'a> {
 impl Default for Options<'_> {
     fn default() -> Self {
         Self {
-            name: Some("damper"),
+            name: Some("instance"),
             fmu_type: CO_SIMULATION,
             guid: Some(GUID),
             resources: None,
@@ -213,6 +217,8 @@ impl Default for Options<'_> {
 pub struct Sim {
     pub c: Component,
     pub name: String,
+    /// The GUID of the instance's model.
+    pub guid: String,
     pub log: Box<Log>,
     _callbacks: Box<Callbacks>,
 }
@@ -289,6 +295,7 @@ impl Sim {
         Ok(Self {
             c,
             name: options.name.unwrap_or_default().to_string(),
+            guid: options.guid.unwrap_or_default().to_string(),
             log,
             _callbacks: callbacks,
         })
@@ -547,10 +554,14 @@ impl Sim {
 
     // ---- whole-instance views ----
 
-    /// Every variable, Reals as bit patterns (allowed where getters are).
+    /// Every variable of the instance's model, Reals as bit patterns
+    /// (allowed where getters are).
     pub fn values(&mut self) -> Values {
+        let table = mr_suspension::models::find(&self.guid)
+            .expect("an instance of a registered model")
+            .variables;
         let of = |kind| {
-            VARIABLES
+            table
                 .iter()
                 .filter(move |v| v.kind == kind)
                 .map(|v| v.value_reference)
@@ -675,7 +686,7 @@ pub fn state_code(bytes: &[u8]) -> u8 {
     bytes[state_code_offset(bytes)]
 }
 
-/// The run every recovered instance must reproduce: init at 1 A and 20 steps of 1 ms.
+/// MRDamper's stroke as a fresh instance runs it: init at 1 A and 20 steps of 1 ms.
 pub fn reference_rows() -> &'static Vec<Row> {
     static ROWS: OnceLock<Vec<Row>> = OnceLock::new();
     ROWS.get_or_init(|| {
@@ -705,108 +716,6 @@ pub fn assert_error_logged(entries: &[LogEntry], instance: &str, call: &str, nee
         found,
         "expected an fmi2Error from {call} mentioning {needle:?} under logStatusError, got {entries:#?}"
     );
-}
-
-/// The contract of every refused call. `setup` brings a fresh instance to the
-/// state under test; `act` makes the call. The call must return fmi2Error, log
-/// why under logStatusError, change nothing (the serialized state, which holds
-/// time, every variable and the hidden state, differs only in the FMI state
-/// code, and every getter returns what it did before), leave the instance in
-/// the Error state (fmi2DoStep is then refused as illegal there), and
-/// fmi2Reset must recover it for a normal run.
-pub fn check_refusal(
-    what: &str,
-    call: &str,
-    needle: &str,
-    setup: impl FnOnce(&mut Sim),
-    act: impl FnOnce(&mut Sim) -> Status,
-) {
-    let mut sim = Sim::named("refusal");
-    setup(&mut sim);
-    let code = state_code(&sim.state_bytes());
-    let getters_allowed = code != STATE_INSTANTIATED;
-    let values_before = getters_allowed.then(|| sim.values());
-    let before = sim.state_bytes();
-    sim.log.take();
-
-    let status = act(&mut sim);
-    let entries = sim.log.take();
-    assert_eq!(
-        status, ERROR,
-        "{what}: expected fmi2Error, log {entries:#?}"
-    );
-    assert_error_logged(&entries, "refusal", call, needle);
-
-    let after = sim.state_bytes();
-    assert_eq!(
-        state_code(&after),
-        STATE_ERROR,
-        "{what}: the instance is in the Error state"
-    );
-    let offset = state_code_offset(&after);
-    assert_eq!(
-        before.len(),
-        after.len(),
-        "{what}: the saved state changed size"
-    );
-    for (k, (b, a)) in before.iter().zip(&after).enumerate() {
-        if k != offset {
-            assert_eq!(
-                b, a,
-                "{what}: byte {k} of the saved state changed (time, a variable or the hidden state)"
-            );
-        }
-    }
-    if let Some(values) = values_before {
-        assert_eq!(sim.values(), values, "{what}: a variable changed");
-    }
-
-    let s = sim.step(0.0, 1e-3);
-    assert_eq!(s, ERROR, "{what}: fmi2DoStep in the Error state");
-    assert_error_logged(
-        &sim.log.take(),
-        "refusal",
-        "fmi2DoStep",
-        "not allowed in state Error",
-    );
-
-    assert_eq!(
-        sim.reset(),
-        OK,
-        "{what}: fmi2Reset recovers from the Error state: {:?}",
-        sim.log.all()
-    );
-    sim.init(None, 1.0);
-    let rows = sim.stroke(0.0, &[1e-3; 20]).1;
-    assert!(
-        rows == *reference_rows(),
-        "{what}: the run after fmi2Reset differs from a fresh instance's"
-    );
-}
-
-/// Instantiated, then fmi2SetupExperiment (start 0, no stop) and fmi2EnterInitializationMode.
-pub fn to_initialization_mode(sim: &mut Sim) {
-    let s = sim.setup(0.0, None);
-    sim.ok(s, "fmi2SetupExperiment");
-    let s = sim.enter();
-    sim.ok(s, "fmi2EnterInitializationMode");
-}
-
-/// StepComplete after init at 1 A and three steps of 1 ms (t = 3 ms).
-pub fn to_step_complete(sim: &mut Sim) {
-    sim.init(None, 1.0);
-    sim.stroke(0.0, &[1e-3; 3]);
-}
-
-pub fn to_terminated(sim: &mut Sim) {
-    to_step_complete(sim);
-    let s = sim.terminate();
-    sim.ok(s, "fmi2Terminate");
-}
-
-/// Time after three steps of 1 ms, summed as `Sim::stroke` and the FMU do.
-pub fn t3() -> f64 {
-    1e-3 + 1e-3 + 1e-3
 }
 
 /// The 34 functions of FMI 2.0 Co-Simulation (the common set and the

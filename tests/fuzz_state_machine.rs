@@ -1761,8 +1761,8 @@ impl Harness {
         let m = &self.model;
         // The documented checks, in FMI behaviour: finite point and step
         // size > 0, continuing from the last point and not past the stop
-        // time (both to within the rounding allowed), and for QuarterCar at
-        // most 10^5 internal steps of max_internal_step.
+        // time (both to within the rounding allowed), and no larger than the
+        // declaration's largest_step.
         let refused = !(t.is_finite() && h.is_finite() && h > 0.0)
             || (t - m.time).abs() > slack(m.time)
             || m.stop.is_some_and(|stop| t + h > stop + slack(stop))

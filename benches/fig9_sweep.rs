@@ -29,7 +29,7 @@ fn sweep(c: &mut Criterion) {
         .iter()
         .find(|m| m.info.model_identifier == "QuarterCar")
         .unwrap();
-    mr_suspension::packaging::write_fmu(&model.info, &library, &fmu_path).unwrap();
+    fmu_runtime::packaging::write_fmu(&model.info, &library, &fmu_path).unwrap();
     let fmu = run::unpack(&fmu_path).unwrap();
     let one_core = rayon::ThreadPoolBuilder::new()
         .num_threads(1)

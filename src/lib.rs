@@ -10,9 +10,6 @@ pub mod models;
 pub mod physics;
 pub mod solver;
 
-pub use fmu_runtime as fmi;
-pub use fmu_runtime::packaging;
-
 /// Where the runtime's build script wrote the C header of the exported FMI 2.0
 /// API (cbindgen), for the C header test in tests/c_header.rs.
 #[doc(hidden)]

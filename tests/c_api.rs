@@ -10,8 +10,8 @@
 mod common;
 
 use common::*;
-use mr_suspension::fmi::log_categories::LOG_CATEGORIES;
-use mr_suspension::fmi::variables::{Causality, Variability, VariableInfo, VariableType};
+use fmu_runtime::log_categories::LOG_CATEGORIES;
+use fmu_runtime::variables::{Causality, Variability, VariableInfo, VariableType};
 use mr_suspension::physics::mr_damper::{Branch, DamperParameters, damper_force};
 use mr_suspension::physics::peak_velocity::instantaneous_peak_velocity;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
@@ -2065,7 +2065,7 @@ fn corrupt_serialized_states_are_refused() {
             to_step_complete,
             deserialize(good[..good.len() / 2].to_vec()),
         );
-        let next_version = mr_suspension::fmi::state::FORMAT_VERSION + 1;
+        let next_version = fmu_runtime::state::FORMAT_VERSION + 1;
         check_refusal(
             model,
             "other version",

@@ -4,8 +4,8 @@
 
 mod common;
 
-use mr_suspension::fmi::log_categories::LOG_CATEGORIES;
-use mr_suspension::fmi::variables::{
+use fmu_runtime::log_categories::LOG_CATEGORIES;
+use fmu_runtime::variables::{
     CalculatedValues, Causality, Initial, Variability, VariableInfo, VariableStore, VariableType,
 };
 use mr_suspension::models::MODELS;

@@ -18,7 +18,7 @@ fn car() -> Sim {
     Sim::of_model("car", quarter_car::GUID)
 }
 
-fn vr_of(table: &[mr_suspension::fmi::variables::VariableInfo], name: &str) -> u32 {
+fn vr_of(table: &[fmu_runtime::variables::VariableInfo], name: &str) -> u32 {
     table
         .iter()
         .find(|v| v.name == name)
@@ -42,10 +42,10 @@ fn refused(sim: &mut Sim, status: Status, call: &str, needle: &str) {
 }
 
 /// Reals readable from initialization mode on; every one must be finite.
-fn all_reals_finite(sim: &mut Sim, table: &[mr_suspension::fmi::variables::VariableInfo]) {
+fn all_reals_finite(sim: &mut Sim, table: &[fmu_runtime::variables::VariableInfo]) {
     let vrs: Vec<u32> = table
         .iter()
-        .filter(|v| v.kind == mr_suspension::fmi::variables::VariableType::Real)
+        .filter(|v| v.kind == fmu_runtime::variables::VariableType::Real)
         .map(|v| v.value_reference)
         .collect();
     let (s, values) = sim.get_real(&vrs);
@@ -218,7 +218,7 @@ fn until_failure(params: &[(u32, f64)], n: usize) -> Option<(Sim, f64, Vec<u8>, 
 
 /// Every QuarterCar variable (Reals as bit patterns).
 fn all_values(sim: &mut Sim) -> Values {
-    use mr_suspension::fmi::variables::VariableType;
+    use fmu_runtime::variables::VariableType;
     let of = |kind| {
         quarter_car::VARIABLES
             .iter()
@@ -449,11 +449,11 @@ fn refused_keeping(sim: &mut Sim, status: Status, call: &str, before: &Values) {
     // Inputs read as set; the computed values are the last good ones.
     let reals = mr_damper::VARIABLES
         .iter()
-        .filter(|v| v.kind == mr_suspension::fmi::variables::VariableType::Real);
+        .filter(|v| v.kind == fmu_runtime::variables::VariableType::Real);
     for (info, (b, a)) in reals.zip(before.reals.iter().zip(&now.reals)) {
         let x = f64::from_bits(*a);
         assert!(x.is_finite(), "{} = {x}", info.name);
-        if info.causality != mr_suspension::fmi::variables::Causality::Input {
+        if info.causality != fmu_runtime::variables::Causality::Input {
             assert_eq!(b, a, "{} changed", info.name);
         }
     }

@@ -5,7 +5,7 @@
 use super::declaration::{Declared, declared};
 use super::{ERROR, OK, STATE_ERROR, STATE_INSTANTIATED, Sim, Status, Values};
 use super::{assert_error_logged, state_code, state_code_offset};
-use mr_suspension::fmi::variables::{Causality, Variability, VariableInfo, VariableType};
+use fmu_runtime::variables::{Causality, Variability, VariableInfo, VariableType};
 use std::sync::OnceLock;
 
 impl Declared {

@@ -4,7 +4,7 @@
 //! interface does not state (the schema is documented at the top of that table
 //! in each declaration).
 
-use mr_suspension::fmi::Registered;
+use fmu_runtime::Registered;
 use mr_suspension::models::MODELS;
 use serde::Deserialize;
 use std::collections::BTreeMap;

@@ -16,9 +16,9 @@ pub use any_model::{
 };
 pub use declaration::{Declared, declared, models};
 
+use fmu_runtime::state::MAGIC;
+use fmu_runtime::variables::VariableType;
 pub use importer::{Binary, Component, DISCARD, ERROR, Functions, OK, Status, WARNING};
-use mr_suspension::fmi::state::MAGIC;
-use mr_suspension::fmi::variables::VariableType;
 pub use mr_suspension::models::mr_damper::{GUID, VARIABLES, Variables, vr};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::path::PathBuf;
@@ -35,7 +35,7 @@ pub const PENDING_STATUS: c_int = 1;
 pub const LAST_SUCCESSFUL_TIME: c_int = 2;
 pub const TERMINATED: c_int = 3;
 
-/// The FmiState codes of a serialized state (src/fmi/instance.rs, `FmiState as u8`).
+/// The FmiState codes of a serialized state (fmu-runtime's instance, `FmiState as u8`).
 pub const STATE_INSTANTIATED: u8 = 0;
 pub const STATE_INITIALIZATION_MODE: u8 = 1;
 pub const STATE_STEP_COMPLETE: u8 = 2;

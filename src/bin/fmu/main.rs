@@ -64,7 +64,7 @@ fn package_all(out: &Path) -> Result<Vec<PathBuf>, String> {
     for model in MODELS {
         let path = out.join(format!("{}.fmu", model.info.model_identifier));
         println!("packaging {} ...", path.display());
-        mr_suspension::packaging::write_fmu(&model.info, &lib, &path)
+        fmu_runtime::packaging::write_fmu(&model.info, &lib, &path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path);
     }

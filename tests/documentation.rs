@@ -13,7 +13,7 @@
 //!
 //! The `checker` module at the end feeds each check a wrong text, so that each is seen to fail.
 
-use mr_suspension::fmi::variables::{Causality, VariableInfo};
+use fmu_runtime::variables::{Causality, VariableInfo};
 use mr_suspension::models::{mr_damper, quarter_car};
 use mr_suspension::physics::quarter_car::index;
 use std::collections::{BTreeMap, BTreeSet};

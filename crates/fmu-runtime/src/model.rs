@@ -1,6 +1,6 @@
 //! The plain Rust interface a model implements to become an FMU. It sees its
 //! variables as a typed struct and never an FMI call, state or status: the
-//! runtime (`instance.rs`) has already checked every access and argument.
+//! runtime (`instance/`) has already checked every access and argument.
 
 use super::state::{StateError, StateReader, StateWriter};
 use super::variables::{Capabilities, VariableStore};

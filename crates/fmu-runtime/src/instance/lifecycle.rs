@@ -1,0 +1,88 @@
+//! From instantiation to termination: the experiment's setup, initialization
+//! mode, termination and reset.
+
+use super::{Call, FmiState, Instance, Status};
+use crate::model::Model;
+
+/// `value` if finite, else why `what` is refused.
+pub(super) fn finite_or(value: f64, what: &str) -> Result<f64, String> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(format!("{what} must be finite, got {value}"))
+    }
+}
+
+impl<M: Model + Clone> Instance<M> {
+    pub(super) fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Status {
+        self.run(
+            Call::SetupExperiment,
+            || format!("tolerance={tolerance:?}, startTime={start_time}, stopTime={stop_time:?}"),
+            |s| {
+                finite_or(start_time, "startTime")?;
+                if let Some(tol) = tolerance {
+                    if !(tol.is_finite() && tol > 0.0) {
+                        return Err(format!("tolerance must be finite and > 0, got {tol}"));
+                    }
+                }
+                if let Some(stop) = stop_time {
+                    finite_or(stop, "stopTime")?;
+                    if stop < start_time {
+                        return Err(format!("stopTime {stop} is before startTime {start_time}"));
+                    }
+                }
+                s.start_time = start_time;
+                s.time = start_time;
+                s.stop_time = stop_time;
+                s.tolerance = tolerance;
+                s.dirty = true;
+                Ok(Status::Ok)
+            },
+        )
+    }
+
+    pub(super) fn enter_initialization_mode(&mut self) -> Status {
+        self.run(Call::EnterInitializationMode, String::new, |s| {
+            s.state = FmiState::InitializationMode;
+            s.time = s.start_time;
+            s.dirty = true;
+            Ok(Status::Ok)
+        })
+    }
+
+    pub(super) fn exit_initialization_mode(&mut self) -> Status {
+        self.run(Call::ExitInitializationMode, String::new, |s| {
+            s.model.exit_initialization(&s.vars, s.time)?;
+            s.dirty = true;
+            s.calculate()?;
+            s.state = FmiState::StepComplete;
+            Ok(Status::Ok)
+        })
+    }
+
+    pub(super) fn terminate(&mut self) -> Status {
+        self.run(Call::Terminate, String::new, |s| {
+            s.state = FmiState::Terminated;
+            Ok(Status::Ok)
+        })
+    }
+
+    pub(super) fn reset(&mut self) -> Status {
+        self.run(Call::Reset, String::new, |s| {
+            s.state = FmiState::Instantiated;
+            s.vars = M::Variables::default();
+            s.model = M::new();
+            s.dirty = true;
+            s.time = 0.0;
+            s.start_time = 0.0;
+            s.stop_time = None;
+            s.tolerance = None;
+            Ok(Status::Ok)
+        })
+    }
+}

@@ -1,0 +1,72 @@
+//! Logging: which of the declared categories are on, and the sink every
+//! message goes to. logStatusError and logStatusWarning are always on.
+
+use super::{Call, Instance, Status};
+use crate::log_categories::{LOG_CATEGORIES, LogCategory};
+use crate::model::Model;
+
+/// Receives each log message: status, category name, text.
+pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
+
+/// The categories on at fmi2Instantiate with `logging_on`, and after
+/// fmi2SetDebugLogging with no categories or with `logAll`.
+pub(super) fn categories_on(logging_on: bool) -> [bool; 4] {
+    [true, true, logging_on, logging_on]
+}
+
+impl<M: Model + Clone> Instance<M> {
+    pub(super) fn log(&self, status: Status, category: LogCategory, message: &str) {
+        if status >= Status::Error || self.log_enabled[category as usize] {
+            (self.sink)(status, LOG_CATEGORIES[category as usize].0, message);
+        }
+    }
+
+    pub(super) fn log_call(&self, call: Call, args: impl FnOnce() -> String) {
+        if self.log_enabled[LogCategory::Calls as usize] {
+            self.log(
+                Status::Ok,
+                LogCategory::Calls,
+                &format!("{}({})", call.name(), args()),
+            );
+        }
+    }
+
+    pub(super) fn set_debug_logging(&mut self, logging_on: bool, categories: &[String]) -> Status {
+        self.run(
+            Call::SetDebugLogging,
+            || format!("loggingOn={logging_on}, categories={categories:?}"),
+            |s| {
+                // logStatusError and logStatusWarning are always on, as their
+                // declared descriptions say: a refused call or an fmi2Discard
+                // is never left unexplained (and loggingOn = false here gives
+                // the same categories as at fmi2Instantiate).
+                if categories.is_empty() {
+                    s.log_enabled = categories_on(logging_on);
+                    return Ok(Status::Ok);
+                }
+                let mut unknown = Vec::new();
+                for name in categories {
+                    if name == "logAll" {
+                        s.log_enabled = categories_on(logging_on);
+                    } else if let Some(i) = LOG_CATEGORIES[..4].iter().position(|(n, _)| n == name)
+                    {
+                        s.log_enabled[i] = logging_on;
+                    } else {
+                        unknown.push(name.as_str());
+                    }
+                }
+                s.log_enabled[LogCategory::StatusError as usize] = true;
+                s.log_enabled[LogCategory::StatusWarning as usize] = true;
+                if unknown.is_empty() {
+                    Ok(Status::Ok)
+                } else {
+                    let declared: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    let why = format!(
+                        "unknown log categories {unknown:?} ignored; declared: {declared:?}"
+                    );
+                    Ok(s.warn(Call::SetDebugLogging, Status::Warning, &why))
+                }
+            },
+        )
+    }
+}

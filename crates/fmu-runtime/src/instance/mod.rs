@@ -1,0 +1,127 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine, every argument
+//! and access check, status escalation and logging. This is the only place
+//! where FMI's rules live; models never see them, and the C layer (`ffi/`)
+//! only turns raw C arguments into the Rust values used here.
+//!
+//! This file holds the instance's fields and how its calculated variables are
+//! kept up to date; each group of FMI functions has a file of its own, and
+//! [`Api`] is the face the C layer sees.
+
+mod api;
+mod calling_sequence;
+mod derivatives;
+mod lifecycle;
+mod logging;
+mod saved_states;
+mod status;
+mod stepping;
+mod variable_access;
+
+pub use api::Api;
+pub use calling_sequence::{Call, FmiState};
+pub use logging::LogSink;
+pub use saved_states::StateHandle;
+pub use status::{Status, StatusKind, StatusValue};
+
+use crate::log_categories::LogCategory;
+use crate::model::Model;
+use crate::variables::{CalculatedValues, VariableInfo, VariableStore, VariableType};
+use std::collections::HashMap;
+
+pub struct Instance<M: Model> {
+    name: String,
+    state: FmiState,
+    vars: M::Variables,
+    model: M,
+    /// Inputs or parameters changed since the calculated variables were computed.
+    dirty: bool,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    tolerance: Option<f64>,
+    log_enabled: [bool; 4],
+    sink: LogSink,
+    // Boxed so that each state has an address of its own for the life of the
+    // state: the handle is that address, unique across all instances.
+    #[allow(clippy::box_collection)]
+    saved_states: HashMap<StateHandle, Box<Vec<u8>>>,
+}
+
+impl<M: Model + Clone> Instance<M> {
+    pub fn new(name: &str, logging_on: bool, sink: LogSink) -> Self {
+        Self {
+            name: name.to_owned(),
+            state: FmiState::Instantiated,
+            vars: M::Variables::default(),
+            model: M::new(),
+            dirty: true,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            tolerance: None,
+            log_enabled: logging::categories_on(logging_on),
+            sink,
+            saved_states: HashMap::new(),
+        }
+    }
+
+    pub fn state(&self) -> FmiState {
+        self.state
+    }
+
+    pub fn instance_name(&self) -> &str {
+        &self.name
+    }
+
+    fn describe(info: &VariableInfo) -> String {
+        format!(
+            "variable {} (valueReference {})",
+            info.name, info.value_reference
+        )
+    }
+
+    fn lookup(kind: VariableType, vr: u32) -> Result<(usize, &'static VariableInfo), String> {
+        match M::Variables::index(kind, vr) {
+            Some(index) => Ok((index, &M::Variables::TABLE[index])),
+            None => Err(format!(
+                "unknown value reference {vr} for a {kind:?} variable"
+            )),
+        }
+    }
+
+    fn check_counts(vrs: usize, values: usize) -> Result<(), String> {
+        if vrs == values {
+            Ok(())
+        } else {
+            Err(format!("{vrs} value references but {values} values"))
+        }
+    }
+
+    fn calculate(&mut self) -> Result<(), String> {
+        if !self.dirty {
+            return Ok(());
+        }
+        let values = self.model.calculate(&self.vars, self.time)?;
+        if let Some(index) = values.first_non_finite() {
+            return Err(format!(
+                "the model computed a non-finite {} at t = {}; the instance keeps its last good values",
+                Self::describe(&M::Variables::TABLE[index]),
+                self.time
+            ));
+        }
+        self.vars.set_calculated(&values);
+        self.dirty = false;
+        Ok(())
+    }
+
+    /// Outputs are brought up to date with the inputs, except in the Error
+    /// state, where the getters and derivatives use the last good values as
+    /// they are: recalculating could only fail again.
+    fn calculate_unless_error(&mut self) -> Result<(), String> {
+        if self.state == FmiState::Error {
+            Ok(())
+        } else {
+            self.calculate()
+        }
+    }
+}

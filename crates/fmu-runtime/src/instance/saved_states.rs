@@ -1,0 +1,203 @@
+//! Saved FMU states: fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate and
+//! their serialization. A state is kept serialized (the format of
+//! `crate::state`), owned by the instance that handed it out.
+
+use super::{Call, FmiState, Instance, Status};
+use crate::model::Model;
+use crate::state::{StateError, StateReader, StateWriter};
+use crate::variables::{VariableStore, VariableType};
+
+/// A saved FMU state is referred to from C by an opaque handle; the instance
+/// owns every state it handed out, so a handle it does not know is refused
+/// rather than dereferenced.
+pub type StateHandle = usize;
+
+struct ParsedState<M: Model> {
+    state: FmiState,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    tolerance: Option<f64>,
+    dirty: bool,
+    vars: M::Variables,
+    model: M,
+}
+
+impl<M: Model + Clone> Instance<M> {
+    fn save(&self) -> Vec<u8> {
+        let mut w = StateWriter::new(M::INFO.guid);
+        w.u8(self.state as u8);
+        w.f64(self.time);
+        w.f64(self.start_time);
+        w.option_f64(self.stop_time);
+        w.option_f64(self.tolerance);
+        w.bool(self.dirty);
+        for (index, info) in M::Variables::TABLE.iter().enumerate() {
+            match info.kind {
+                VariableType::Real => w.f64(self.vars.real(index)),
+                VariableType::Integer => w.i32(self.vars.integer(index)),
+                VariableType::Boolean => w.bool(self.vars.boolean(index)),
+            }
+        }
+        self.model.save(&mut w);
+        w.finish()
+    }
+
+    /// Parses a saved state completely before anything is replaced.
+    fn parse_state(bytes: &[u8]) -> Result<ParsedState<M>, StateError> {
+        let mut r = StateReader::new(bytes, M::INFO.guid)?;
+        let state = FmiState::from_code(r.u8()?).ok_or(StateError::Invalid("FMI state"))?;
+        if state == FmiState::Fatal {
+            return Err(StateError::Invalid("FMI state"));
+        }
+        let time = r.finite_f64()?;
+        let start_time = r.finite_f64()?;
+        let stop_time = r.option_f64()?;
+        let tolerance = r.option_f64()?;
+        let dirty = r.bool()?;
+        let mut vars = M::Variables::default();
+        for (index, info) in M::Variables::TABLE.iter().enumerate() {
+            match info.kind {
+                VariableType::Real => vars.set_real(index, r.finite_f64()?),
+                VariableType::Integer => vars.set_integer(index, r.i32()?),
+                VariableType::Boolean => vars.set_boolean(index, r.bool()?),
+            }
+        }
+        let mut model = M::new();
+        model.restore(&mut r)?;
+        r.finish()?;
+        Ok(ParsedState {
+            state,
+            time,
+            start_time,
+            stop_time,
+            tolerance,
+            dirty,
+            vars,
+            model,
+        })
+    }
+
+    fn known_state(&self, handle: StateHandle) -> Result<&[u8], String> {
+        self.saved_states
+            .get(&handle)
+            .map(|b| b.as_slice())
+            .ok_or_else(|| {
+                format!("FMU state {handle:#x} was not created by this instance or was freed")
+            })
+    }
+
+    /// Stores `bytes` in the state `existing` (reused in place) or in a new one.
+    fn store_state(
+        &mut self,
+        bytes: Vec<u8>,
+        existing: Option<StateHandle>,
+    ) -> Result<StateHandle, String> {
+        match existing {
+            Some(handle) => {
+                let slot = self.saved_states.get_mut(&handle).ok_or_else(|| {
+                    format!("FMU state {handle:#x} was not created by this instance or was freed")
+                })?;
+                **slot = bytes;
+                Ok(handle)
+            }
+            None => {
+                let boxed = Box::new(bytes);
+                let handle = &*boxed as *const Vec<u8> as StateHandle;
+                self.saved_states.insert(handle, boxed);
+                Ok(handle)
+            }
+        }
+    }
+
+    pub(super) fn get_fmu_state(
+        &mut self,
+        existing: Option<StateHandle>,
+    ) -> Result<StateHandle, Status> {
+        self.run_value(
+            Call::GetFMUstate,
+            || format!("existing={existing:?}"),
+            |s| {
+                let bytes = s.save();
+                s.store_state(bytes, existing)
+            },
+        )
+    }
+
+    pub(super) fn set_fmu_state(&mut self, handle: StateHandle) -> Status {
+        self.run(
+            Call::SetFMUstate,
+            || format!("state={handle:#x}"),
+            |s| {
+                let parsed =
+                    Self::parse_state(s.known_state(handle)?).map_err(|e| e.to_string())?;
+                s.state = parsed.state;
+                s.time = parsed.time;
+                s.start_time = parsed.start_time;
+                s.stop_time = parsed.stop_time;
+                s.tolerance = parsed.tolerance;
+                s.dirty = parsed.dirty;
+                s.vars = parsed.vars;
+                s.model = parsed.model;
+                Ok(Status::Ok)
+            },
+        )
+    }
+
+    pub(super) fn free_fmu_state(&mut self, handle: Option<StateHandle>) -> Status {
+        self.run(
+            Call::FreeFMUstate,
+            || format!("state={handle:?}"),
+            |s| {
+                // Freeing NULL is a no-op (FMI 2.0 section 2.1.8).
+                if let Some(handle) = handle {
+                    s.known_state(handle)?;
+                    s.saved_states.remove(&handle);
+                }
+                Ok(Status::Ok)
+            },
+        )
+    }
+
+    pub(super) fn serialized_fmu_state_size(
+        &mut self,
+        handle: StateHandle,
+    ) -> Result<usize, Status> {
+        self.run_value(
+            Call::SerializedFMUstateSize,
+            || format!("state={handle:#x}"),
+            |s| Ok(s.known_state(handle)?.len()),
+        )
+    }
+
+    pub(super) fn serialize_fmu_state(&mut self, handle: StateHandle, out: &mut [u8]) -> Status {
+        let size = out.len();
+        self.run(Call::SerializeFMUstate, || format!("state={handle:#x}, size={size}"), |s| {
+            let bytes = s.known_state(handle)?;
+            if bytes.len() != out.len() {
+                return Err(format!(
+                    "size is {} but the serialized state has {} bytes (ask fmi2SerializedFMUstateSize)",
+                    out.len(),
+                    bytes.len()
+                ));
+            }
+            out.copy_from_slice(bytes);
+            Ok(Status::Ok)
+        })
+    }
+
+    pub(super) fn deserialize_fmu_state(
+        &mut self,
+        bytes: &[u8],
+        existing: Option<StateHandle>,
+    ) -> Result<StateHandle, Status> {
+        self.run_value(
+            Call::DeSerializeFMUstate,
+            || format!("size={}, existing={existing:?}", bytes.len()),
+            |s| {
+                Self::parse_state(bytes).map_err(|e| e.to_string())?;
+                s.store_state(bytes.to_vec(), existing)
+            },
+        )
+    }
+}

@@ -1,0 +1,226 @@
+//! Getting and setting variables: value references looked up in the
+//! generated table, which variable may be set in which state, the values'
+//! ranges, and getters that bring the calculated variables up to date.
+
+use super::{Call, FmiState, Instance, Status};
+use crate::model::Model;
+use crate::variables::{
+    Causality, Initial, Variability, VariableInfo, VariableStore, VariableType,
+};
+
+impl<M: Model + Clone> Instance<M> {
+    /// Which variables may be set in which state (FMI 2.0 section 4.2.4, notes 6-8).
+    fn check_settable(&self, info: &VariableInfo) -> Result<(), String> {
+        let allowed = match self.state {
+            FmiState::Instantiated => {
+                info.variability != Variability::Constant
+                    && (info.causality == Causality::Input
+                        || matches!(info.initial, Some(Initial::Exact | Initial::Approx)))
+            }
+            FmiState::InitializationMode => {
+                info.variability != Variability::Constant
+                    && (info.causality == Causality::Input || info.initial == Some(Initial::Exact))
+            }
+            FmiState::StepComplete => {
+                info.causality == Causality::Input
+                    || (info.causality == Causality::Parameter
+                        && info.variability == Variability::Tunable)
+            }
+            _ => false,
+        };
+        if allowed {
+            Ok(())
+        } else {
+            let what = match (info.causality, info.variability) {
+                (Causality::Output, _) => "an output",
+                (Causality::Local, _) => "a calculated value",
+                (Causality::CalculatedParameter, _) => "a calculated parameter",
+                (Causality::Parameter, Variability::Fixed) => "a fixed parameter",
+                (Causality::Parameter, _) => "a tunable parameter",
+                (Causality::Input, _) => "an input",
+            };
+            Err(format!(
+                "{} is {what} and may not be set in state {}",
+                Self::describe(info),
+                self.state
+            ))
+        }
+    }
+
+    fn set_values<T: Copy>(
+        &mut self,
+        kind: VariableType,
+        vrs: &[u32],
+        values: &[T],
+        check: impl Fn(&VariableInfo, T) -> Result<(), String>,
+        store: impl Fn(&mut M::Variables, usize, T),
+    ) -> Result<Status, String> {
+        Self::check_counts(vrs.len(), values.len())?;
+        // Check everything before changing anything, so a refused call leaves
+        // every value as it was.
+        let mut indices = Vec::with_capacity(vrs.len());
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let (index, info) = Self::lookup(kind, vr)?;
+            self.check_settable(info)?;
+            check(info, value)?;
+            indices.push(index);
+        }
+        for (index, &value) in indices.into_iter().zip(values) {
+            store(&mut self.vars, index, value);
+        }
+        if !vrs.is_empty() {
+            self.dirty = true;
+        }
+        Ok(Status::Ok)
+    }
+
+    fn get_values<T>(
+        &mut self,
+        kind: VariableType,
+        vrs: &[u32],
+        values: &mut [T],
+        load: impl Fn(&M::Variables, usize) -> T,
+    ) -> Result<Status, String> {
+        Self::check_counts(vrs.len(), values.len())?;
+        let mut indices = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            indices.push(Self::lookup(kind, vr)?.0);
+        }
+        if !vrs.is_empty() {
+            self.calculate_unless_error()?;
+        }
+        for (slot, index) in values.iter_mut().zip(indices) {
+            *slot = load(&self.vars, index);
+        }
+        Ok(Status::Ok)
+    }
+
+    /// This FMU has no String variables: any value reference is unknown.
+    fn no_strings(vrs: &[u32]) -> Result<Status, String> {
+        match vrs.first() {
+            None => Ok(Status::Ok),
+            Some(vr) => Err(format!(
+                "unknown value reference {vr}: this FMU has no String variables"
+            )),
+        }
+    }
+
+    pub(super) fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
+        self.run(
+            Call::GetReal,
+            || format!("vr={vrs:?}"),
+            |s| s.get_values(VariableType::Real, vrs, values, |v, i| v.real(i)),
+        )
+    }
+
+    pub(super) fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
+        self.run(
+            Call::GetInteger,
+            || format!("vr={vrs:?}"),
+            |s| s.get_values(VariableType::Integer, vrs, values, |v, i| v.integer(i)),
+        )
+    }
+
+    pub(super) fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
+        self.run(
+            Call::GetBoolean,
+            || format!("vr={vrs:?}"),
+            |s| {
+                s.get_values(VariableType::Boolean, vrs, values, |v, i| {
+                    v.boolean(i) as i32
+                })
+            },
+        )
+    }
+
+    pub(super) fn get_string(&mut self, vrs: &[u32]) -> Status {
+        self.run(
+            Call::GetString,
+            || format!("vr={vrs:?}"),
+            |_| Self::no_strings(vrs),
+        )
+    }
+
+    pub(super) fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        self.run(
+            Call::SetReal,
+            || format!("vr={vrs:?}, value={values:?}"),
+            |s| {
+                s.set_values(
+                    VariableType::Real,
+                    vrs,
+                    values,
+                    |info, x| {
+                        if !x.is_finite() {
+                            return Err(format!(
+                                "{} = {x} refused: values must be finite",
+                                Self::describe(info)
+                            ));
+                        }
+                        if x < info.min || x > info.max {
+                            return Err(format!(
+                                "{} = {x} refused: outside its range [{}, {}]{}",
+                                Self::describe(info),
+                                info.min,
+                                info.max,
+                                info.unit.map(|u| format!(" {u}")).unwrap_or_default()
+                            ));
+                        }
+                        Ok(())
+                    },
+                    |v, i, x| v.set_real(i, x),
+                )
+            },
+        )
+    }
+
+    pub(super) fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.run(
+            Call::SetInteger,
+            || format!("vr={vrs:?}, value={values:?}"),
+            |s| {
+                s.set_values(
+                    VariableType::Integer,
+                    vrs,
+                    values,
+                    |info, n| {
+                        if (n as f64) < info.min || (n as f64) > info.max {
+                            return Err(format!(
+                                "{} = {n} refused: outside its range [{}, {}]",
+                                Self::describe(info),
+                                info.min,
+                                info.max
+                            ));
+                        }
+                        Ok(())
+                    },
+                    |v, i, n| v.set_integer(i, n),
+                )
+            },
+        )
+    }
+
+    pub(super) fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        self.run(
+            Call::SetBoolean,
+            || format!("vr={vrs:?}, value={values:?}"),
+            |s| {
+                s.set_values(
+                    VariableType::Boolean,
+                    vrs,
+                    values,
+                    |_, _| Ok(()),
+                    |v, i, b| v.set_boolean(i, b != 0),
+                )
+            },
+        )
+    }
+
+    pub(super) fn set_string(&mut self, vrs: &[u32]) -> Status {
+        self.run(
+            Call::SetString,
+            || format!("vr={vrs:?}"),
+            |_| Self::no_strings(vrs),
+        )
+    }
+}

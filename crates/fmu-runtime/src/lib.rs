@@ -28,7 +28,7 @@ pub use registry::{Registered, registered};
 
 /// The exported C API's source, which the generated registry includes.
 #[cfg(feature = "codegen")]
-pub(crate) const FFI_SOURCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/src/ffi.rs");
+pub(crate) const FFI_SOURCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/src/ffi/mod.rs");
 
 /// Where the build script wrote the C header of the exported FMI 2.0 API
 /// (cbindgen), so that a test can compile it.

@@ -1,5 +1,5 @@
 //! Writes `models.rs`: a module per model file, the registry of them all, and
-//! the exported C API over that registry (the runtime's `src/ffi.rs`).
+//! the exported C API over that registry (the runtime's `src/ffi/`).
 
 use super::{Generated, line};
 use std::path::Path;

@@ -1,0 +1,211 @@
+//! The exported functions of an instance's life: the platform and version
+//! queries, fmi2Instantiate and fmi2FreeInstance, debug logging, the
+//! experiment's setup, initialization, termination and reset.
+
+use super::logger::{CLogger, c_string};
+use super::{Component, LIVE, MODELS, slice, text, usable, with_instance};
+use ::fmu_runtime::instance::{Call, LogSink, Status};
+use ::fmu_runtime::registry::find;
+use ::fmu_runtime::types::*;
+use ::fmu_runtime::uri::resource_directory;
+use std::ffi::c_char;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+// ---- creation and destruction -----------------------------------------------
+
+/// # Safety
+/// Arguments as FMI 2.0 specifies: NUL-terminated strings or NULL, and a
+/// callback struct that outlives the instance.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let _ = visible;
+    let created = catch_unwind(AssertUnwindSafe(|| {
+        if !usable(functions, 1) {
+            return None;
+        }
+        // SAFETY: non-NULL and aligned; FMI requires it to point to the callbacks.
+        let functions = unsafe { &*functions };
+        let logger = functions.logger?;
+        // SAFETY: instanceName is NULL or NUL-terminated (FMI contract).
+        let name = unsafe { text(instanceName) };
+        let log = CLogger {
+            logger,
+            environment: functions.componentEnvironment,
+            instance_name: c_string(name.as_deref().unwrap_or("")),
+        };
+        let refuse = |why: &str| {
+            log.log(
+                Status::Error,
+                "logStatusError",
+                &format!("fmi2Instantiate: {why}"),
+            );
+            None
+        };
+        let Some(name) = name else {
+            return refuse("instanceName is NULL");
+        };
+        if functions.allocateMemory.is_none() || functions.freeMemory.is_none() {
+            return refuse("allocateMemory and freeMemory must not be NULL");
+        }
+        if fmuType != fmi2CoSimulation {
+            return refuse(&format!(
+                "fmuType {fmuType} requested, but this FMU implements only Co-Simulation ({fmi2CoSimulation})"
+            ));
+        }
+        // SAFETY: fmuGUID is NULL or NUL-terminated (FMI contract).
+        let Some(guid) = (unsafe { text(fmuGUID) }) else {
+            return refuse("fmuGUID is NULL");
+        };
+        // SAFETY: fmuResourceLocation is NULL or NUL-terminated (FMI contract).
+        let resources = unsafe { text(fmuResourceLocation) };
+        let models = MODELS;
+        let Some(model) = find(models, &guid) else {
+            let known: Vec<String> = models
+                .iter()
+                .map(|m| format!("{} {}", m.info.model_identifier, m.info.guid))
+                .collect();
+            return refuse(&format!(
+                "GUID {guid} matches none of this binary's FMUs ({})",
+                known.join(", ")
+            ));
+        };
+        if let Some(uri) = &resources {
+            if resource_directory(uri).is_none() {
+                log.log(
+                    Status::Warning,
+                    "logStatusWarning",
+                    &format!("fmi2Instantiate: fmuResourceLocation {uri:?} is not a file URI; it is not needed and ignored"),
+                );
+            }
+        }
+        let sink: LogSink =
+            Box::new(move |status, category, message| log.log(status, category, message));
+        let api = (model.new_instance)(&name, loggingOn != fmi2False, sink);
+        Some(Box::new(Component { magic: LIVE, api }))
+    }));
+    match created {
+        Ok(Some(component)) => Box::into_raw(component) as fmi2Component,
+        _ => std::ptr::null_mut(),
+    }
+}
+
+/// # Safety
+/// `c` is NULL or an instance from fmi2Instantiate, not used after this call.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() || !(c as *const Component).is_aligned() {
+        return;
+    }
+    let component = c as *mut Component;
+    // SAFETY: non-NULL and aligned; by the FMI contract it came from
+    // fmi2Instantiate. The magic check refuses a second free.
+    if unsafe { (*component).magic } != LIVE {
+        return;
+    }
+    // SAFETY: as above; the instance is live, so it was created by
+    // Box::into_raw and ownership returns to us here exactly once.
+    let mut owned = unsafe { Box::from_raw(component) };
+    owned.magic = 0;
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(owned)));
+}
+
+// ---- logging, experiment, initialization ------------------------------------
+
+/// # Safety
+/// `categories` holds `nCategories` NUL-terminated strings.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    with_instance(c, Call::SetDebugLogging, |api| {
+        // SAFETY: FMI requires categories to hold nCategories strings.
+        let Some(raw) = (unsafe { slice(categories, nCategories) }) else {
+            return api.refuse(
+                Call::SetDebugLogging,
+                "categories is NULL with nCategories > 0",
+            );
+        };
+        let mut names = Vec::with_capacity(raw.len());
+        for &p in raw {
+            // SAFETY: each element is NULL or NUL-terminated (FMI contract).
+            match unsafe { text(p) } {
+                Some(name) => names.push(name.into_owned()),
+                None => return api.refuse(Call::SetDebugLogging, "a category is NULL"),
+            }
+        }
+        api.set_debug_logging(loggingOn != fmi2False, &names)
+    })
+}
+
+/// # Safety
+/// `c` is an instance from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    with_instance(c, Call::SetupExperiment, |api| {
+        api.setup_experiment(
+            (toleranceDefined != fmi2False).then_some(tolerance),
+            startTime,
+            (stopTimeDefined != fmi2False).then_some(stopTime),
+        )
+    })
+}
+
+/// # Safety
+/// `c` is an instance from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, Call::EnterInitializationMode, |api| {
+        api.enter_initialization_mode()
+    })
+}
+
+/// # Safety
+/// `c` is an instance from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    with_instance(c, Call::ExitInitializationMode, |api| {
+        api.exit_initialization_mode()
+    })
+}
+
+/// # Safety
+/// `c` is an instance from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    with_instance(c, Call::Terminate, |api| api.terminate())
+}
+
+/// # Safety
+/// `c` is an instance from fmi2Instantiate.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    with_instance(c, Call::Reset, |api| api.reset())
+}

@@ -26,7 +26,7 @@ impl FmiState {
         FmiState::Error,
         FmiState::Fatal,
     ];
-    fn bit(self) -> u8 {
+    const fn bit(self) -> u8 {
         1 << (self as u8)
     }
     /// The state saved as `code` (`FmiState as u8`).
@@ -128,7 +128,7 @@ impl Call {
     pub fn allowed_in(self, state: FmiState) -> bool {
         use Call::*;
         use FmiState as S;
-        let states: &[FmiState] = match self {
+        let states = match self {
             SetDebugLogging
             | FreeInstance
             | Reset
@@ -137,37 +137,59 @@ impl Call {
             | FreeFMUstate
             | SerializedFMUstateSize
             | SerializeFMUstate
-            | DeSerializeFMUstate => &[
-                S::Instantiated,
-                S::InitializationMode,
-                S::StepComplete,
-                S::StepFailed,
-                S::Terminated,
-                S::Error,
-            ],
-            SetupExperiment | EnterInitializationMode => &[S::Instantiated],
-            ExitInitializationMode => &[S::InitializationMode],
-            Terminate => &[S::StepComplete, S::StepFailed],
-            GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => &[
-                S::InitializationMode,
-                S::StepComplete,
-                S::StepFailed,
-                S::Terminated,
-                S::Error,
-            ],
-            SetReal | SetInteger | SetBoolean | SetString | SetRealInputDerivatives => {
-                &[S::Instantiated, S::InitializationMode, S::StepComplete]
+            | DeSerializeFMUstate => {
+                const {
+                    mask(&[
+                        S::Instantiated,
+                        S::InitializationMode,
+                        S::StepComplete,
+                        S::StepFailed,
+                        S::Terminated,
+                        S::Error,
+                    ])
+                }
             }
-            GetRealOutputDerivatives => &[S::StepComplete, S::StepFailed, S::Terminated, S::Error],
-            DoStep => &[S::StepComplete],
+            SetupExperiment | EnterInitializationMode => const { mask(&[S::Instantiated]) },
+            ExitInitializationMode => const { mask(&[S::InitializationMode]) },
+            Terminate => const { mask(&[S::StepComplete, S::StepFailed]) },
+            GetReal | GetInteger | GetBoolean | GetString | GetDirectionalDerivative => {
+                const {
+                    mask(&[
+                        S::InitializationMode,
+                        S::StepComplete,
+                        S::StepFailed,
+                        S::Terminated,
+                        S::Error,
+                    ])
+                }
+            }
+            SetReal | SetInteger | SetBoolean | SetString | SetRealInputDerivatives => {
+                const { mask(&[S::Instantiated, S::InitializationMode, S::StepComplete]) }
+            }
+            GetRealOutputDerivatives => {
+                const { mask(&[S::StepComplete, S::StepFailed, S::Terminated, S::Error]) }
+            }
+            DoStep => const { mask(&[S::StepComplete]) },
             // Only while a step is in progress, which never happens here.
-            CancelStep => &[],
+            CancelStep => const { mask(&[]) },
             GetStatus | GetRealStatus | GetIntegerStatus | GetBooleanStatus | GetStringStatus => {
-                &[S::StepComplete, S::StepFailed, S::Terminated]
+                const { mask(&[S::StepComplete, S::StepFailed, S::Terminated]) }
             }
         };
-        states.iter().fold(0u8, |mask, s| mask | s.bit()) & state.bit() != 0
+        states & state.bit() != 0
     }
+}
+
+/// The set of `states` as a bit mask, one bit per state, computed at compile
+/// time for each row of the table.
+const fn mask(states: &[FmiState]) -> u8 {
+    let mut bits = 0;
+    let mut i = 0;
+    while i < states.len() {
+        bits |= states[i].bit();
+        i += 1;
+    }
+    bits
 }
 
 #[cfg(test)]

@@ -18,6 +18,7 @@ pub struct ModelInfo {
 
 /// Collects model events (e.g. branch switches) for the `logEvents` category;
 /// messages are only built when the category is on.
+#[derive(Default)]
 pub struct Events {
     enabled: bool,
     messages: Vec<String>,
@@ -35,8 +36,14 @@ impl Events {
             self.messages.push(message());
         }
     }
-    pub fn into_messages(self) -> Vec<String> {
-        self.messages
+    pub fn messages(&self) -> &[String] {
+        &self.messages
+    }
+    /// Empty again, for the next step, keeping the messages' array.
+    #[inline]
+    pub(crate) fn restart(&mut self, enabled: bool) {
+        self.enabled = enabled;
+        self.messages.clear();
     }
 }
 
@@ -79,11 +86,27 @@ pub trait Model: Send + 'static {
     }
 
     /// `∂output/∂input` for each `(output, input)` pair at the current
-    /// communication point, discrete state (such as a hysteresis branch) held.
-    /// The runtime asks only for pairs where the declaration's `depends_on`
-    /// lists the input, all of one call at once (so the model evaluates its
-    /// sensitivities once), and only when the model declares
-    /// `providesDirectionalDerivative`.
+    /// communication point, discrete state (such as a hysteresis branch) held,
+    /// written to `partials` (one slot per pair, in order). The runtime asks
+    /// only for pairs where the declaration's `depends_on` lists the input,
+    /// all of one call at once (so the model evaluates its sensitivities
+    /// once), and only when the model declares `providesDirectionalDerivative`.
+    /// The runtime owns `partials` and reuses it from call to call, so a
+    /// model that writes into it allocates nothing; by default it is filled
+    /// from [`output_partials`](Model::output_partials).
+    fn output_partials_into(
+        &self,
+        vars: &Self::Variables,
+        time: f64,
+        pairs: &[(usize, usize)],
+        partials: &mut [f64],
+    ) -> Result<(), String> {
+        let computed = self.output_partials(vars, time, pairs)?;
+        fill(partials, &computed, "partials", "pairs")
+    }
+
+    /// The partials of [`output_partials_into`](Model::output_partials_into)
+    /// as a new vector, one per pair.
     fn output_partials(
         &self,
         vars: &Self::Variables,
@@ -95,8 +118,25 @@ pub trait Model: Send + 'static {
     }
 
     /// First time derivatives of the Real outputs at `outputs` at the current
-    /// communication point, the inputs following the derivatives set for them.
-    /// Asked only when the model declares `maxOutputDerivativeOrder >= 1`.
+    /// communication point, the inputs following the derivatives set for them,
+    /// written to `rates` (one slot per output, in order). Asked only when the
+    /// model declares `maxOutputDerivativeOrder >= 1`. The runtime owns
+    /// `rates` and reuses it; by default it is filled from
+    /// [`output_derivatives`](Model::output_derivatives).
+    fn output_derivatives_into(
+        &self,
+        vars: &Self::Variables,
+        time: f64,
+        outputs: &[usize],
+        rates: &mut [f64],
+    ) -> Result<(), String> {
+        let computed = self.output_derivatives(vars, time, outputs)?;
+        fill(rates, &computed, "time derivatives", "outputs")
+    }
+
+    /// The derivatives of
+    /// [`output_derivatives_into`](Model::output_derivatives_into) as a new
+    /// vector, one per output.
     fn output_derivatives(
         &self,
         vars: &Self::Variables,
@@ -112,4 +152,18 @@ pub trait Model: Send + 'static {
 
     /// Reads what `save` wrote.
     fn restore(&mut self, input: &mut StateReader) -> Result<(), StateError>;
+}
+
+/// Copies what a model computed into the runtime's array of one slot per
+/// request (`what` per `per`), refusing a count that does not match.
+fn fill(slots: &mut [f64], computed: &[f64], what: &str, per: &str) -> Result<(), String> {
+    if computed.len() != slots.len() {
+        return Err(format!(
+            "the model gave {} {what} for {} {per}",
+            computed.len(),
+            slots.len()
+        ));
+    }
+    slots.copy_from_slice(computed);
+    Ok(())
 }

@@ -10,12 +10,16 @@
 mod api;
 mod calling_sequence;
 mod derivatives;
+mod directional;
 mod lifecycle;
 mod logging;
 mod saved_states;
 mod status;
 mod stepping;
 mod variable_access;
+
+#[cfg(test)]
+mod tests;
 
 pub use api::Api;
 pub use calling_sequence::{Call, FmiState};
@@ -24,7 +28,7 @@ pub use saved_states::StateHandle;
 pub use status::{Status, StatusKind, StatusValue};
 
 use crate::log_categories::LogCategory;
-use crate::model::Model;
+use crate::model::{Events, Model};
 use crate::variables::{CalculatedValues, VariableInfo, VariableStore, VariableType};
 use std::collections::HashMap;
 
@@ -45,6 +49,30 @@ pub struct Instance<M: Model> {
     // state: the handle is that address, unique across all instances.
     #[allow(clippy::box_collection)]
     saved_states: HashMap<StateHandle, Box<Vec<u8>>>,
+    scratch: Scratch,
+}
+
+/// Working arrays of the calls that take arrays, kept from call to call so
+/// that a call allocates only when it is given more value references than
+/// any call before it.
+#[derive(Default)]
+struct Scratch {
+    /// Table indices of the value references of a getter or setter.
+    indices: Vec<usize>,
+    /// The knowns of a directional derivative: table index, value reference, seed.
+    inputs: Vec<(usize, u32, f64)>,
+    /// The unknowns of a derivative call.
+    outputs: Vec<(usize, &'static VariableInfo)>,
+    /// The `(output, input)` pairs whose partials the model gives.
+    pairs: Vec<(usize, usize)>,
+    /// For each pair, the slot of its output and the seed of its input.
+    terms: Vec<(usize, f64)>,
+    /// What the model computed: partials, or time derivatives.
+    computed: Vec<f64>,
+    /// The directional derivatives, before they are checked finite.
+    sums: Vec<f64>,
+    /// The events of a step.
+    events: Events,
 }
 
 impl<M: Model + Clone> Instance<M> {
@@ -62,6 +90,7 @@ impl<M: Model + Clone> Instance<M> {
             log_enabled: logging::categories_on(logging_on),
             sink,
             saved_states: HashMap::new(),
+            scratch: Scratch::default(),
         }
     }
 

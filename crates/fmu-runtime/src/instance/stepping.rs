@@ -4,7 +4,7 @@
 
 use super::lifecycle::finite_or;
 use super::{Call, Instance, LogCategory, Status, StatusKind, StatusValue};
-use crate::model::{Events, Model};
+use crate::model::Model;
 
 /// The relative slack allowed between the master's communication point and
 /// ours: masters accumulate time in their own rounding.
@@ -43,8 +43,9 @@ impl<M: Model + Clone> Instance<M> {
                 }
                 s.calculate()?;
                 let before = s.model.clone();
-                let mut events = Events::new(s.log_enabled[LogCategory::Events as usize]);
-                if let Err(why) = s.model.do_step(&s.vars, current_time, step_size, &mut events) {
+                let events = &mut s.scratch.events;
+                events.restart(s.log_enabled[LogCategory::Events as usize]);
+                if let Err(why) = s.model.do_step(&s.vars, current_time, step_size, events) {
                     s.model = before;
                     return Err(why);
                 }
@@ -56,7 +57,7 @@ impl<M: Model + Clone> Instance<M> {
                     s.time = time_before;
                     return Err(why);
                 }
-                for message in &events.into_messages() {
+                for message in s.scratch.events.messages() {
                     s.log(Status::Ok, LogCategory::Events, message);
                 }
                 Ok(Status::Ok)

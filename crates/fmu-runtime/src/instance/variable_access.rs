@@ -10,8 +10,8 @@ use crate::variables::{
 
 impl<M: Model + Clone> Instance<M> {
     /// Which variables may be set in which state (FMI 2.0 section 4.2.4, notes 6-8).
-    fn check_settable(&self, info: &VariableInfo) -> Result<(), String> {
-        let allowed = match self.state {
+    fn check_settable(state: FmiState, info: &VariableInfo) -> Result<(), String> {
+        let allowed = match state {
             FmiState::Instantiated => {
                 info.variability != Variability::Constant
                     && (info.causality == Causality::Input
@@ -40,9 +40,8 @@ impl<M: Model + Clone> Instance<M> {
                 (Causality::Input, _) => "an input",
             };
             Err(format!(
-                "{} is {what} and may not be set in state {}",
+                "{} is {what} and may not be set in state {state}",
                 Self::describe(info),
-                self.state
             ))
         }
     }
@@ -58,14 +57,15 @@ impl<M: Model + Clone> Instance<M> {
         Self::check_counts(vrs.len(), values.len())?;
         // Check everything before changing anything, so a refused call leaves
         // every value as it was.
-        let mut indices = Vec::with_capacity(vrs.len());
+        let indices = &mut self.scratch.indices;
+        indices.clear();
         for (&vr, &value) in vrs.iter().zip(values) {
             let (index, info) = Self::lookup(kind, vr)?;
-            self.check_settable(info)?;
+            Self::check_settable(self.state, info)?;
             check(info, value)?;
             indices.push(index);
         }
-        for (index, &value) in indices.into_iter().zip(values) {
+        for (&index, &value) in indices.iter().zip(values) {
             store(&mut self.vars, index, value);
         }
         if !vrs.is_empty() {
@@ -82,14 +82,15 @@ impl<M: Model + Clone> Instance<M> {
         load: impl Fn(&M::Variables, usize) -> T,
     ) -> Result<Status, String> {
         Self::check_counts(vrs.len(), values.len())?;
-        let mut indices = Vec::with_capacity(vrs.len());
+        let indices = &mut self.scratch.indices;
+        indices.clear();
         for &vr in vrs {
             indices.push(Self::lookup(kind, vr)?.0);
         }
         if !vrs.is_empty() {
             self.calculate_unless_error()?;
         }
-        for (slot, index) in values.iter_mut().zip(indices) {
+        for (slot, &index) in values.iter_mut().zip(&self.scratch.indices) {
             *slot = load(&self.vars, index);
         }
         Ok(Status::Ok)

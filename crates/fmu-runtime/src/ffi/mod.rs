@@ -138,6 +138,8 @@ unsafe fn put<T>(ptr: *mut T, value: T) -> bool {
 
 /// Runs `body` on the instance behind `c`, converting its status and turning
 /// a panic into fmi2Error (never letting it unwind into the importer).
+/// Inlined: it is the whole of each exported function but its arguments.
+#[inline]
 fn with_instance(
     c: fmi2Component,
     call: Call,

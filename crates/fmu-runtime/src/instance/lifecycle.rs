@@ -5,6 +5,7 @@ use super::{Call, FmiState, Instance, Status};
 use crate::model::Model;
 
 /// `value` if finite, else why `what` is refused.
+#[inline]
 pub(super) fn finite_or(value: f64, what: &str) -> Result<f64, String> {
     if value.is_finite() {
         Ok(value)

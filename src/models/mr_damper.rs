@@ -440,12 +440,13 @@ impl Model for MrDamper {
         Ok(())
     }
 
-    fn output_partials(
+    fn output_partials_into(
         &self,
         vars: &Variables,
         _time: f64,
         pairs: &[(usize, usize)],
-    ) -> Result<Vec<f64>, String> {
+        partials: &mut [f64],
+    ) -> Result<(), String> {
         let sensitivity = self.sensitivity(vars, &self.point(vars));
         let force = &sensitivity.force;
         let dvm_dv = sensitivity.peak_velocity_dvelocity;
@@ -458,17 +459,21 @@ impl Model for MrDamper {
             (vr::V_M, vr::V) => dvm_dv,
             _ => 0.0,
         };
-        Ok(pairs.iter().map(partial).collect())
+        for (slot, pair) in partials.iter_mut().zip(pairs) {
+            *slot = partial(pair);
+        }
+        Ok(())
     }
 
     /// Along the inputs' supplied derivatives, or else `v` changing at the
     /// damper's own acceleration and `i` held (as the model holds it).
-    fn output_derivatives(
+    fn output_derivatives_into(
         &self,
         vars: &Variables,
         _time: f64,
         outputs: &[usize],
-    ) -> Result<Vec<f64>, String> {
+        rates: &mut [f64],
+    ) -> Result<(), String> {
         let sensitivity = self.sensitivity(vars, &self.point(vars));
         let force = &sensitivity.force;
         let rate = |&output: &usize| match VARIABLES[output].value_reference {
@@ -481,7 +486,10 @@ impl Model for MrDamper {
                 VARIABLES[output].name
             )),
         };
-        outputs.iter().map(rate).collect()
+        for (slot, output) in rates.iter_mut().zip(outputs) {
+            *slot = rate(output)?;
+        }
+        Ok(())
     }
 
     fn set_input_derivative(&mut self, index: usize, value: f64) -> Result<(), String> {

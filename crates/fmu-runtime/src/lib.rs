@@ -1,11 +1,11 @@
 //! Turns Rust models into FMI 2.0 Co-Simulation FMUs.
 //!
 //! A model is a struct that implements [`model::Model`], with its interface
-//! declared once in a TOML file. At build time [`codegen`] (feature `codegen`)
+//! declared once in a TOML file. At build time `codegen` (feature `codegen`)
 //! turns each declaration into the `modelDescription.xml`, the GUID, the
 //! documentation and a typed variable store, and writes the registry of the
 //! crate's models together with the exported C API over them (the runtime's
-//! `src/ffi.rs`, compiled into the model crate as the one module that may use
+//! `src/ffi/`, compiled into the model crate as the one module that may use
 //! `unsafe`). [`packaging`] writes the `.fmu` archive.
 //!
 //! The crate knows no model: everything model-specific comes from the
@@ -26,7 +26,7 @@ pub mod variables;
 
 pub use registry::{Registered, registered};
 
-/// The exported C API's source, which the generated registry includes.
+/// The exported C API's source (its `mod.rs`), which the generated registry includes.
 #[cfg(feature = "codegen")]
 pub(crate) const FFI_SOURCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/src/ffi/mod.rs");
 

@@ -91,9 +91,8 @@ pub trait Model: Send + 'static {
     /// only for pairs where the declaration's `depends_on` lists the input,
     /// all of one call at once (so the model evaluates its sensitivities
     /// once), and only when the model declares `providesDirectionalDerivative`.
-    /// The runtime owns `partials` and reuses it from call to call, so a
-    /// model that writes into it allocates nothing; by default it is filled
-    /// from [`output_partials`](Model::output_partials).
+    /// The runtime owns `partials` and reuses it from call to call, so the
+    /// call allocates nothing.
     fn output_partials_into(
         &self,
         vars: &Self::Variables,
@@ -101,19 +100,7 @@ pub trait Model: Send + 'static {
         pairs: &[(usize, usize)],
         partials: &mut [f64],
     ) -> Result<(), String> {
-        let computed = self.output_partials(vars, time, pairs)?;
-        fill(partials, &computed, "partials", "pairs")
-    }
-
-    /// The partials of [`output_partials_into`](Model::output_partials_into)
-    /// as a new vector, one per pair.
-    fn output_partials(
-        &self,
-        vars: &Self::Variables,
-        time: f64,
-        pairs: &[(usize, usize)],
-    ) -> Result<Vec<f64>, String> {
-        let _ = (vars, time, pairs);
+        let _ = (vars, time, pairs, partials);
         Err("this model gives no directional derivatives".into())
     }
 
@@ -121,8 +108,7 @@ pub trait Model: Send + 'static {
     /// communication point, the inputs following the derivatives set for them,
     /// written to `rates` (one slot per output, in order). Asked only when the
     /// model declares `maxOutputDerivativeOrder >= 1`. The runtime owns
-    /// `rates` and reuses it; by default it is filled from
-    /// [`output_derivatives`](Model::output_derivatives).
+    /// `rates` and reuses it.
     fn output_derivatives_into(
         &self,
         vars: &Self::Variables,
@@ -130,20 +116,7 @@ pub trait Model: Send + 'static {
         outputs: &[usize],
         rates: &mut [f64],
     ) -> Result<(), String> {
-        let computed = self.output_derivatives(vars, time, outputs)?;
-        fill(rates, &computed, "time derivatives", "outputs")
-    }
-
-    /// The derivatives of
-    /// [`output_derivatives_into`](Model::output_derivatives_into) as a new
-    /// vector, one per output.
-    fn output_derivatives(
-        &self,
-        vars: &Self::Variables,
-        time: f64,
-        outputs: &[usize],
-    ) -> Result<Vec<f64>, String> {
-        let _ = (vars, time, outputs);
+        let _ = (vars, time, outputs, rates);
         Err("this model gives no output derivatives".into())
     }
 
@@ -152,18 +125,4 @@ pub trait Model: Send + 'static {
 
     /// Reads what `save` wrote.
     fn restore(&mut self, input: &mut StateReader) -> Result<(), StateError>;
-}
-
-/// Copies what a model computed into the runtime's array of one slot per
-/// request (`what` per `per`), refusing a count that does not match.
-fn fill(slots: &mut [f64], computed: &[f64], what: &str, per: &str) -> Result<(), String> {
-    if computed.len() != slots.len() {
-        return Err(format!(
-            "the model gave {} {what} for {} {per}",
-            computed.len(),
-            slots.len()
-        ));
-    }
-    slots.copy_from_slice(computed);
-    Ok(())
 }

@@ -12,7 +12,8 @@ impl QuarterCarModel {
         vars: &Variables,
         time: f64,
         pairs: &[(usize, usize)],
-    ) -> Result<Vec<f64>, String> {
+        partials: &mut [f64],
+    ) -> Result<(), String> {
         let (y, mode) = self.current(vars);
         let q = self.car(vars, time);
         let sensitivities = q.road_sensitivities(&mode, time, &y);
@@ -38,7 +39,10 @@ impl QuarterCarModel {
                 _ => 0.0,
             }
         };
-        Ok(pairs.iter().map(partial).collect())
+        for (slot, pair) in partials.iter_mut().zip(pairs) {
+            *slot = partial(pair);
+        }
+        Ok(())
     }
 
     /// Exact time derivatives at the point (the mode held, the road following
@@ -49,7 +53,8 @@ impl QuarterCarModel {
         vars: &Variables,
         time: f64,
         outputs: &[usize],
-    ) -> Result<Vec<f64>, String> {
+        rates: &mut [f64],
+    ) -> Result<(), String> {
         let (y, mode) = self.current(vars);
         let q = self.car(vars, time);
         let r = q.evaluation_rates(&mode, time, &y);
@@ -86,6 +91,9 @@ impl QuarterCarModel {
                 _ => return Err(format!("{} has no time derivative", VARIABLES[output].name)),
             })
         };
-        outputs.iter().map(derivative).collect()
+        for (slot, output) in rates.iter_mut().zip(outputs) {
+            *slot = derivative(output)?;
+        }
+        Ok(())
     }
 }

@@ -192,22 +192,24 @@ impl Model for QuarterCarModel {
         Ok(())
     }
 
-    fn output_partials(
+    fn output_partials_into(
         &self,
         vars: &Variables,
         time: f64,
         pairs: &[(usize, usize)],
-    ) -> Result<Vec<f64>, String> {
-        self.road_partials(vars, time, pairs)
+        partials: &mut [f64],
+    ) -> Result<(), String> {
+        self.road_partials(vars, time, pairs, partials)
     }
 
-    fn output_derivatives(
+    fn output_derivatives_into(
         &self,
         vars: &Variables,
         time: f64,
         outputs: &[usize],
-    ) -> Result<Vec<f64>, String> {
-        self.time_derivatives(vars, time, outputs)
+        rates: &mut [f64],
+    ) -> Result<(), String> {
+        self.time_derivatives(vars, time, outputs, rates)
     }
 
     fn set_input_derivative(&mut self, index: usize, value: f64) -> Result<(), String> {

@@ -19,6 +19,10 @@ cargo fmt --all --check
 step "cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 
+step "fmu-runtime is publishable: cargo doc without warnings, cargo publish --dry-run"
+RUSTDOCFLAGS="-D warnings" cargo doc -p fmu-runtime --no-deps --features codegen --quiet
+cargo publish --dry-run -p fmu-runtime --allow-dirty --quiet
+
 step "cargo fmu (build and package the FMUs, run each once)"
 cargo fmu
 

@@ -3,7 +3,7 @@
 //! exactly these names, so the two cannot disagree.
 
 /// Name and description of each category, in the order of [`LogCategory`].
-pub const LOG_CATEGORIES: [(&str, &str); 5] = [
+pub const LOG_CATEGORIES: [(&str, &str); CATEGORY_COUNT + 1] = [
     (
         "logStatusError",
         "Calls that return fmi2Error or fmi2Fatal, and why (always on)",
@@ -18,10 +18,17 @@ pub const LOG_CATEGORIES: [(&str, &str); 5] = [
         "Model events: hysteresis branch switches and similar",
     ),
     (
+        "logRangeWarnings",
+        "Inputs or results leaving the range the model is valid for, once per excursion (on unless switched off)",
+    ),
+    (
         "logAll",
         "Every category above (fmi2SetDebugLogging with this name turns all on)",
     ),
 ];
+
+/// The categories [`LogCategory`] names: all declared ones but `logAll`.
+pub const CATEGORY_COUNT: usize = 5;
 
 /// A declared category; its discriminant indexes [`LOG_CATEGORIES`].
 #[allow(dead_code)] // the build script includes this file and uses only the table
@@ -31,4 +38,5 @@ pub enum LogCategory {
     StatusWarning = 1,
     Calls = 2,
     Events = 3,
+    RangeWarnings = 4,
 }

@@ -2,6 +2,7 @@
 //! variables as a typed struct and never an FMI call, state or status: the
 //! runtime (`instance/`) has already checked every access and argument.
 
+use super::log_categories::{CATEGORY_COUNT, LogCategory};
 use super::state::{StateError, StateReader, StateWriter};
 use super::variables::{Capabilities, VariableStore};
 
@@ -16,33 +17,41 @@ pub struct ModelInfo {
     pub capabilities: Capabilities,
 }
 
-/// Collects model events (e.g. branch switches) for the `logEvents` category;
-/// messages are only built when the category is on.
+/// Collects what a model reports during a step, each message under its
+/// category (`logEvents` for events such as branch switches,
+/// `logRangeWarnings` for excursions from the valid range); messages are only
+/// built when their category is on, and the runtime logs them with status
+/// fmi2OK once the step is committed.
 #[derive(Default)]
 pub struct Events {
-    enabled: bool,
-    messages: Vec<String>,
+    enabled: [bool; CATEGORY_COUNT],
+    messages: Vec<(LogCategory, String)>,
 }
 
 impl Events {
+    /// Every category on, or every one off.
     pub fn new(enabled: bool) -> Self {
         Self {
-            enabled,
+            enabled: [enabled; CATEGORY_COUNT],
             messages: Vec::new(),
         }
     }
+    /// A model event, under `logEvents`.
     pub fn record(&mut self, message: impl FnOnce() -> String) {
-        if self.enabled {
-            self.messages.push(message());
+        self.record_under(LogCategory::Events, message);
+    }
+    pub fn record_under(&mut self, category: LogCategory, message: impl FnOnce() -> String) {
+        if self.enabled[category as usize] {
+            self.messages.push((category, message()));
         }
     }
-    pub fn messages(&self) -> &[String] {
+    pub fn messages(&self) -> &[(LogCategory, String)] {
         &self.messages
     }
     /// Empty again, for the next step, keeping the messages' array.
     #[inline]
-    pub(crate) fn restart(&mut self, enabled: bool) {
-        self.enabled = enabled;
+    pub(crate) fn restart(&mut self, enabled: &[bool; CATEGORY_COUNT]) {
+        self.enabled = *enabled;
         self.messages.clear();
     }
 }

@@ -1,17 +1,25 @@
 //! Logging: which of the declared categories are on, and the sink every
-//! message goes to. logStatusError and logStatusWarning are always on.
+//! message goes to. logStatusError and logStatusWarning are always on;
+//! logRangeWarnings is on from instantiation until switched off.
 
 use super::{Call, Instance, Status};
-use crate::log_categories::{LOG_CATEGORIES, LogCategory};
+use crate::log_categories::{CATEGORY_COUNT, LOG_CATEGORIES, LogCategory};
 use crate::model::Model;
 
 /// Receives each log message: status, category name, text.
 pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
 
-/// The categories on at fmi2Instantiate with `logging_on`, and after
-/// fmi2SetDebugLogging with no categories or with `logAll`.
-pub(super) fn categories_on(logging_on: bool) -> [bool; 4] {
-    [true, true, logging_on, logging_on]
+/// The categories on at fmi2Instantiate with `logging_on`: a range warning
+/// is, like a refused call, something the user needs whether or not they
+/// asked for debug logging.
+pub(super) fn categories_at_instantiation(logging_on: bool) -> [bool; CATEGORY_COUNT] {
+    [true, true, logging_on, logging_on, true]
+}
+
+/// The categories on after fmi2SetDebugLogging with no categories or with
+/// `logAll`: `logging_on` applies to every category that can be switched.
+fn all_categories(logging_on: bool) -> [bool; CATEGORY_COUNT] {
+    [true, true, logging_on, logging_on, logging_on]
 }
 
 impl<M: Model + Clone> Instance<M> {
@@ -38,17 +46,18 @@ impl<M: Model + Clone> Instance<M> {
             |s| {
                 // logStatusError and logStatusWarning are always on, as their
                 // declared descriptions say: a refused call or an fmi2Discard
-                // is never left unexplained (and loggingOn = false here gives
-                // the same categories as at fmi2Instantiate).
+                // is never left unexplained.
                 if categories.is_empty() {
-                    s.log_enabled = categories_on(logging_on);
+                    s.log_enabled = all_categories(logging_on);
                     return Ok(Status::Ok);
                 }
                 let mut unknown = Vec::new();
                 for name in categories {
                     if name == "logAll" {
-                        s.log_enabled = categories_on(logging_on);
-                    } else if let Some(i) = LOG_CATEGORIES[..4].iter().position(|(n, _)| n == name)
+                        s.log_enabled = all_categories(logging_on);
+                    } else if let Some(i) = LOG_CATEGORIES[..CATEGORY_COUNT]
+                        .iter()
+                        .position(|(n, _)| n == name)
                     {
                         s.log_enabled[i] = logging_on;
                     } else {

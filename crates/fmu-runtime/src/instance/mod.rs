@@ -27,7 +27,7 @@ pub use logging::LogSink;
 pub use saved_states::StateHandle;
 pub use status::{Status, StatusKind, StatusValue};
 
-use crate::log_categories::LogCategory;
+use crate::log_categories::{CATEGORY_COUNT, LogCategory};
 use crate::model::{Events, Model};
 use crate::variables::{CalculatedValues, VariableInfo, VariableStore, VariableType};
 use std::collections::HashMap;
@@ -43,7 +43,7 @@ pub struct Instance<M: Model> {
     start_time: f64,
     stop_time: Option<f64>,
     tolerance: Option<f64>,
-    log_enabled: [bool; 4],
+    log_enabled: [bool; CATEGORY_COUNT],
     sink: LogSink,
     // Boxed so that each state has an address of its own for the life of the
     // state: the handle is that address, unique across all instances.
@@ -87,7 +87,7 @@ impl<M: Model + Clone> Instance<M> {
             start_time: 0.0,
             stop_time: None,
             tolerance: None,
-            log_enabled: logging::categories_on(logging_on),
+            log_enabled: logging::categories_at_instantiation(logging_on),
             sink,
             saved_states: HashMap::new(),
             scratch: Scratch::default(),

@@ -3,7 +3,7 @@
 //! queries of a step (which always completes synchronously here).
 
 use super::lifecycle::finite_or;
-use super::{Call, Instance, LogCategory, Status, StatusKind, StatusValue};
+use super::{Call, Instance, Status, StatusKind, StatusValue};
 use crate::model::Model;
 
 /// The relative slack allowed between the master's communication point and
@@ -44,7 +44,7 @@ impl<M: Model + Clone> Instance<M> {
                 s.calculate()?;
                 let before = s.model.clone();
                 let events = &mut s.scratch.events;
-                events.restart(s.log_enabled[LogCategory::Events as usize]);
+                events.restart(&s.log_enabled);
                 if let Err(why) = s.model.do_step(&s.vars, current_time, step_size, events) {
                     s.model = before;
                     return Err(why);
@@ -57,8 +57,8 @@ impl<M: Model + Clone> Instance<M> {
                     s.time = time_before;
                     return Err(why);
                 }
-                for message in s.scratch.events.messages() {
-                    s.log(Status::Ok, LogCategory::Events, message);
+                for (category, message) in s.scratch.events.messages() {
+                    s.log(Status::Ok, *category, message);
                 }
                 Ok(Status::Ok)
             },

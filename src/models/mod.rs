@@ -6,6 +6,8 @@
 
 include!(concat!(env!("OUT_DIR"), "/models.rs"));
 
+pub mod fitted_range;
+
 /// The registered model whose GUID is `guid`.
 pub fn find(guid: &str) -> Option<&'static fmu_runtime::Registered> {
     fmu_runtime::registry::find(MODELS, guid)

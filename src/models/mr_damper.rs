@@ -29,6 +29,7 @@
 //! Conventions: docs/MODEL.md#stroke-reconstruction, docs/MODEL.md#branch-deadband,
 //! docs/MODEL.md#filter-start, docs/MODEL.md#initial-branch.
 
+use super::fitted_range::Excursions;
 use fmu_runtime::model::{Events, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::{
@@ -40,6 +41,10 @@ use crate::physics::peak_velocity::{
     instantaneous_peak_velocity_with_partials,
 };
 use std::cell::Cell;
+
+/// The variables whose excursions from the damper's fitted range are
+/// reported, in the order `Excursions::check` takes them.
+const WATCHED: [&str; 4] = ["v", "i", "v_m", "f"];
 
 mod declaration {
     include!(concat!(env!("OUT_DIR"), "/mr_damper_declaration.rs"));
@@ -73,6 +78,8 @@ pub struct MrDamper {
     /// di/dt supplied by the importer for the current communication point;
     /// only the output derivatives use it (the force takes `i` at the point).
     current_derivative: Option<f64>,
+    /// Which of v, i, v_m, f are outside the fitted range (range warnings).
+    excursions: Excursions,
     /// Derived quantities for the next call that needs them again; no part of
     /// the state (not saved, and valid for any state).
     reuse: Reuse,
@@ -365,6 +372,7 @@ impl Model for MrDamper {
             last: None,
             velocity_derivative: None,
             current_derivative: None,
+            excursions: Excursions::default(),
             reuse: Reuse::default(),
         }
     }
@@ -423,6 +431,10 @@ impl Model for MrDamper {
         h: f64,
         events: &mut Events,
     ) -> Result<(), String> {
+        // The outputs at `time` are up to date: the runtime calculates them
+        // before each step.
+        self.excursions
+            .check(time, &WATCHED, [vars.v, vars.i, vars.v_m, vars.f], events);
         let point = self.point(vars);
         if let Some((last, _)) = &self.last {
             if last.branch != point.branch {
@@ -517,6 +529,7 @@ impl Model for MrDamper {
         }
         out.option_f64(self.velocity_derivative);
         out.option_f64(self.current_derivative);
+        self.excursions.write(out);
     }
 
     fn restore(&mut self, input: &mut StateReader) -> Result<(), StateError> {
@@ -532,6 +545,7 @@ impl Model for MrDamper {
         };
         self.velocity_derivative = input.option_f64()?;
         self.current_derivative = input.option_f64()?;
+        self.excursions = Excursions::read(input)?;
         Ok(())
     }
 }

@@ -16,6 +16,7 @@ mod inputs;
 mod recorder;
 mod snapshot;
 
+use super::fitted_range::Excursions;
 use fmu_runtime::model::{Events, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::Branch;
@@ -25,6 +26,10 @@ use car::{build_car, check_parameters, initial};
 use energy::{EnergyLedger, mechanical_energy};
 use inputs::RoadInputs;
 use recorder::{EndPoint, Recorder};
+
+/// The variables whose excursions from the damper's fitted range are
+/// reported, in the order `Excursions::check` takes them.
+const WATCHED: [&str; 4] = ["v_rel", "i", "v_m", "f"];
 
 mod declaration {
     include!(concat!(env!("OUT_DIR"), "/quarter_car_declaration.rs"));
@@ -52,6 +57,9 @@ pub struct QuarterCarModel {
     car: Option<QuarterCar>,
     /// The last do_step's end point, for evaluating the outputs there.
     end: Option<EndPoint>,
+    /// Which of v_rel, i, v_m, f are outside the damper's fitted range
+    /// (range warnings, checked at communication points).
+    excursions: Excursions,
 }
 
 impl QuarterCarModel {
@@ -81,6 +89,7 @@ impl Model for QuarterCarModel {
             inputs: RoadInputs::default(),
             car: None,
             end: None,
+            excursions: Excursions::default(),
         }
     }
 
@@ -150,6 +159,15 @@ impl Model for QuarterCarModel {
         h: f64,
         events: &mut Events,
     ) -> Result<(), String> {
+        // The outputs at `time` are up to date: the runtime calculates them
+        // before each step.
+        let mut excursions = self.excursions;
+        excursions.check(
+            time,
+            &WATCHED,
+            [vars.v_rel, vars.i, vars.v_m, vars.f],
+            events,
+        );
         let (mut y, mut mode) = self.current(vars);
         let road = self.inputs.road(vars, time);
         // Built again after a restored state (the parameters are final again);
@@ -189,6 +207,7 @@ impl Model for QuarterCarModel {
         self.energy = recorder.energy;
         self.step_extremes = Some(recorder.extremes);
         self.inputs.step_taken(vars, time);
+        self.excursions = excursions;
         Ok(())
     }
 

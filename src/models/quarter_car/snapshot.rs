@@ -2,6 +2,7 @@
 //! variables), and its reading back with every value checked.
 
 use super::QuarterCarModel;
+use crate::models::fitted_range::Excursions;
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::Branch;
 use crate::physics::quarter_car::{Mode, Side, State};
@@ -79,6 +80,7 @@ impl QuarterCarModel {
         let (t0, v0) = self.inputs.last_velocity.unwrap_or((0.0, 0.0));
         out.f64(t0);
         out.f64(v0);
+        self.excursions.write(out);
     }
 
     pub(super) fn read_snapshot(&mut self, input: &mut StateReader) -> Result<(), StateError> {
@@ -120,6 +122,7 @@ impl QuarterCarModel {
         let has_last = input.bool()?;
         let last = (input.finite_f64()?, input.finite_f64()?);
         self.inputs.last_velocity = has_last.then_some(last);
+        self.excursions = Excursions::read(input)?;
         // Rebuilt from the restored parameters on first use.
         self.car = None;
         self.end = None;

@@ -1,5 +1,6 @@
-//! Writes an `.fmu`: a zip with modelDescription.xml, the shared library under
-//! `binaries/linux64/<modelIdentifier>.so` and `documentation/index.html`.
+//! Writes an `.fmu`: a zip with modelDescription.xml, one shared library per
+//! platform under `binaries/<platform>/<modelIdentifier>.<extension>` and
+//! `documentation/index.html`.
 
 use crate::model::ModelInfo;
 use std::fs::File;
@@ -7,8 +8,71 @@ use std::io::Write;
 use std::path::Path;
 use zip::write::SimpleFileOptions;
 
+/// A platform of FMI 2.0 (section 2.3): the folder of `binaries/` and the
+/// extension of its shared library.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Platform {
+    Linux64,
+    Win64,
+    /// 64-bit macOS. FMI 2.0 names no architecture for it, so one universal
+    /// (x86_64 and arm64) library serves Intel and Apple Silicon.
+    Darwin64,
+}
+
+impl Platform {
+    pub const ALL: [Platform; 3] = [Platform::Linux64, Platform::Win64, Platform::Darwin64];
+
+    /// The folder under `binaries/`.
+    pub fn folder(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+            Platform::Darwin64 => "darwin64",
+        }
+    }
+
+    /// The shared library's extension (without the dot).
+    pub fn extension(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "so",
+            Platform::Win64 => "dll",
+            Platform::Darwin64 => "dylib",
+        }
+    }
+
+    /// The library's path inside the `.fmu`: no `lib` prefix, named after the
+    /// model identifier, as FMI 2.0 requires.
+    pub fn binary_path(self, model_identifier: &str) -> String {
+        format!(
+            "binaries/{}/{model_identifier}.{}",
+            self.folder(),
+            self.extension()
+        )
+    }
+}
+
+/// Writes an `.fmu` with the one `library` as its `linux64` binary.
 pub fn write_fmu(info: &ModelInfo, library: &Path, out: &Path) -> std::io::Result<()> {
-    let binary = std::fs::read(library)?;
+    write_fmu_for_platforms(info, &[(Platform::Linux64, library)], out)
+}
+
+/// Writes an `.fmu` with one binary per platform: every library must be built
+/// from the same source as `info`, since the FMU has one modelDescription.xml
+/// and one GUID for all of them. The archive is written beside `out` and
+/// renamed into place, so a reader never sees a partial file.
+pub fn write_fmu_for_platforms(
+    info: &ModelInfo,
+    binaries: &[(Platform, &Path)],
+    out: &Path,
+) -> std::io::Result<()> {
+    for (i, (platform, _)) in binaries.iter().enumerate() {
+        if binaries[..i].iter().any(|(p, _)| p == platform) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("two binaries for {}", platform.folder()),
+            ));
+        }
+    }
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir)?;
     }
@@ -20,14 +84,96 @@ pub fn write_fmu(info: &ModelInfo, library: &Path, out: &Path) -> std::io::Resul
             .last_modified_time(zip::DateTime::default());
         zip.start_file("modelDescription.xml", options)?;
         zip.write_all(info.model_description_xml.as_bytes())?;
-        zip.start_file(
-            format!("binaries/linux64/{}.so", info.model_identifier),
-            options.unix_permissions(0o755),
-        )?;
-        zip.write_all(&binary)?;
+        for (platform, library) in binaries {
+            let binary = std::fs::read(library)?;
+            zip.start_file(
+                platform.binary_path(info.model_identifier),
+                options.unix_permissions(0o755),
+            )?;
+            zip.write_all(&binary)?;
+        }
         zip.start_file("documentation/index.html", options)?;
         zip.write_all(info.documentation_html.as_bytes())?;
         zip.finish()?;
     }
     std::fs::rename(tmp, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::Capabilities;
+    use std::io::Read;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_identifier: "Lag",
+            guid: "{00000000-0000-0000-0000-000000000000}",
+            model_description_xml: "<fmiModelDescription/>",
+            documentation_html: "<html/>",
+            capabilities: Capabilities {
+                can_interpolate_inputs: false,
+                max_output_derivative_order: 0,
+                provides_directional_derivative: false,
+            },
+        }
+    }
+
+    fn entries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
+        let mut zip = zip::ZipArchive::new(File::open(fmu).unwrap()).unwrap();
+        (0..zip.len())
+            .map(|i| {
+                let mut file = zip.by_index(i).unwrap();
+                let mut bytes = Vec::new();
+                file.read_to_end(&mut bytes).unwrap();
+                (file.name().unwrap().into_owned(), bytes)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn one_binary_per_platform_under_its_fmi_name() {
+        let dir = std::env::temp_dir().join(format!("packaging-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let libraries: Vec<_> = Platform::ALL
+            .iter()
+            .map(|p| {
+                let path = dir.join(format!("lib.{}", p.extension()));
+                std::fs::write(&path, p.folder()).unwrap();
+                (*p, path)
+            })
+            .collect();
+        let binaries: Vec<_> = libraries.iter().map(|(p, l)| (*p, l.as_path())).collect();
+        let fmu = dir.join("Lag.fmu");
+        write_fmu_for_platforms(&info(), &binaries, &fmu).unwrap();
+        let found = entries(&fmu);
+        let names: Vec<&str> = found.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "modelDescription.xml",
+                "binaries/linux64/Lag.so",
+                "binaries/win64/Lag.dll",
+                "binaries/darwin64/Lag.dylib",
+                "documentation/index.html"
+            ]
+        );
+        assert_eq!(found[2].1, b"win64");
+        assert!(!dir.join("Lag.fmu.partial").exists());
+
+        write_fmu(&info(), &libraries[0].1, &fmu).unwrap();
+        let names: Vec<String> = entries(&fmu).into_iter().map(|(n, _)| n).collect();
+        assert_eq!(
+            names,
+            [
+                "modelDescription.xml",
+                "binaries/linux64/Lag.so",
+                "documentation/index.html"
+            ]
+        );
+
+        let twice = [binaries[1], binaries[1]];
+        assert!(write_fmu_for_platforms(&info(), &twice, &fmu).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -1,5 +1,5 @@
-//! `cargo fmu`: packages every FMU into fmu/ and runs each one once through its
-//! own C API. `cargo fmu paper`: reproduces the paper's figures from the
+//! `cargo fmu`: packages every FMU into fmu/, with a binary for every platform
+//! whose toolchain is present, and runs each one once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
 //! packaged FMUs (CSV and SVG in the folder it prints).
 
 mod demo;
@@ -7,6 +7,7 @@ mod histories;
 mod importer;
 mod measure;
 mod paper;
+mod platforms;
 mod plot;
 mod run;
 mod summary;
@@ -23,6 +24,9 @@ struct Cli {
     /// Folder for the .fmu files
     #[arg(long, default_value = "fmu")]
     out: PathBuf,
+    /// Package only the linux64 binary (no Windows or macOS cross builds)
+    #[arg(long)]
+    host_only: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -37,43 +41,31 @@ enum Command {
     },
 }
 
-/// The shared library cargo built next to this executable.
-fn library() -> Result<PathBuf, String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    // cargo writes the library a binary depends on into deps/ and copies it
-    // up beside the binary only on `cargo build`: the copy beside it can be stale.
-    let dir = exe.parent().ok_or("no executable directory")?.join("deps");
-    let lib = dir.join(format!(
-        "{}mr_suspension{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    ));
-    if lib.exists() {
-        Ok(lib)
-    } else {
-        Err(format!(
-            "{} is missing: run this through `cargo fmu`, which builds it",
-            lib.display()
-        ))
-    }
-}
-
-fn package_all(out: &Path) -> Result<Vec<PathBuf>, String> {
-    let lib = library()?;
+fn package_all(out: &Path, host_only: bool) -> Result<Vec<PathBuf>, String> {
+    let binaries = platforms::build_all(host_only)?;
+    let libraries: Vec<_> = binaries
+        .libraries
+        .iter()
+        .map(|(platform, library)| (*platform, library.as_path()))
+        .collect();
+    let folders: Vec<&str> = libraries.iter().map(|(p, _)| p.folder()).collect();
     let mut written = Vec::new();
     for model in MODELS {
         let path = out.join(format!("{}.fmu", model.info.model_identifier));
-        println!("packaging {} ...", path.display());
-        fmu_runtime::packaging::write_fmu(&model.info, &lib, &path)
+        println!("packaging {} ({}) ...", path.display(), folders.join(", "));
+        fmu_runtime::packaging::write_fmu_for_platforms(&model.info, &libraries, &path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path);
+    }
+    for skipped in &binaries.skipped {
+        println!("{skipped}");
     }
     Ok(written)
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = package_all(&cli.out).and_then(|fmus| match cli.command {
+    let result = package_all(&cli.out, cli.host_only).and_then(|fmus| match cli.command {
         None => {
             for fmu in &fmus {
                 let line = demo::run(fmu)?;

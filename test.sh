@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The one test command. From a fresh clone it installs what it needs (a Python
-# virtual environment in .venv with fmpy), builds and packages the FMUs, and
-# runs every check: formatting, clippy, the Rust tests and the fmpy tests.
+# virtual environment in .venv with fmpy; the cross toolchains of the win64 and
+# darwin64 binaries), builds and packages the FMUs, and runs every check:
+# formatting, clippy, the Rust tests, the fmpy tests and the platform tests.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -23,6 +24,9 @@ step "fmu-runtime is publishable: cargo doc without warnings, cargo publish --dr
 RUSTDOCFLAGS="-D warnings" cargo doc -p fmu-runtime --no-deps --features codegen --quiet
 cargo publish --dry-run -p fmu-runtime --allow-dirty --quiet
 
+step "cross toolchains for win64 and darwin64 (tests/platforms/install.sh: mingw-w64, wine64, llvm, rustup targets, zig)"
+tests/platforms/install.sh
+
 step "cargo fmu (build and package the FMUs, run each once)"
 cargo fmu
 
@@ -40,3 +44,6 @@ export RUST_FMI_RUN
 
 step "fmpy tests"
 .venv/bin/python -m pytest tests/python -q
+
+step "platforms: every .fmu's three binaries checked, win64 run under wine against linux64 (tests/platforms)"
+PLATFORMS_REQUIRED=1 .venv/bin/python -m pytest tests/platforms -q

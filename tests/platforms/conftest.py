@@ -1,0 +1,181 @@
+"""Fixtures of the platform tests (docs/PLATFORMS.md): the packaged FMUs, the
+binary tools (LLVM's readers), and the Windows side (mingw-w64 and wine).
+
+Run from the repository root after `cargo fmu`:
+    .venv/bin/python -m pytest tests/platforms -q
+
+A tool that is missing skips the tests that need it, unless PLATFORMS_REQUIRED=1
+(./test.sh sets it after installing them): then it fails them.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO_ROOT = HERE.parents[1]
+WORK = REPO_ROOT / "target" / "platforms"
+MODELS = ("MRDamper", "QuarterCar")
+
+# The FMI 2.0 Co-Simulation API (fmi2Functions.h): every binary exports each one.
+FMI2_FUNCTIONS = tuple(
+    "fmi2" + name
+    for name in (
+        "GetTypesPlatform GetVersion SetDebugLogging Instantiate FreeInstance SetupExperiment "
+        "EnterInitializationMode ExitInitializationMode Terminate Reset GetReal GetInteger GetBoolean "
+        "GetString SetReal SetInteger SetBoolean SetString GetFMUstate SetFMUstate FreeFMUstate "
+        "SerializedFMUstateSize SerializeFMUstate DeSerializeFMUstate GetDirectionalDerivative "
+        "SetRealInputDerivatives GetRealOutputDerivatives DoStep CancelStep GetStatus GetRealStatus "
+        "GetIntegerStatus GetBooleanStatus GetStringStatus"
+    ).split()
+)
+assert len(FMI2_FUNCTIONS) == 34
+
+# The reference cases of tests/python (mr_model.Stroke, qc_support.RUNS) are reused as they are.
+sys.path.insert(0, str(REPO_ROOT / "tests" / "python"))
+
+
+def require(what: str):
+    """Skips the test, or fails it where the platform checks are required."""
+    if os.environ.get("PLATFORMS_REQUIRED") == "1":
+        pytest.fail(f"{what} (PLATFORMS_REQUIRED=1)", pytrace=False)
+    pytest.skip(what)
+
+
+def tool(*names: str) -> str:
+    """The first of `names` on the PATH (LLVM's tools may carry a version suffix)."""
+    for name in names:
+        found = shutil.which(name)
+        if found:
+            return found
+    require(f"none of {', '.join(names)} is installed")
+
+
+def llvm(name: str) -> str:
+    return tool(name, *(f"{name}-{v}" for v in range(20, 13, -1)))
+
+
+def run(*args, **kwargs) -> subprocess.CompletedProcess:
+    return subprocess.run([str(a) for a in args], check=True, capture_output=True, text=True, **kwargs)
+
+
+@dataclass
+class Fmu:
+    name: str
+    path: Path
+    names: list
+    model_description: str
+
+
+@pytest.fixture(scope="session", params=MODELS)
+def fmu(request) -> Fmu:
+    path = REPO_ROOT / "fmu" / f"{request.param}.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} is missing: run `cargo fmu` first", pytrace=False)
+    with zipfile.ZipFile(path) as z:
+        return Fmu(request.param, path, z.namelist(), z.read("modelDescription.xml").decode())
+
+
+def binary(fmu: Fmu, folder: str, extension: str) -> Path:
+    """The FMU's binary for one platform, extracted to WORK."""
+    member = f"binaries/{folder}/{fmu.name}.{extension}"
+    if member not in fmu.names:
+        require(f"{fmu.path.name} has no {member} (its cross toolchain was missing at `cargo fmu`)")
+    out = WORK / "binaries" / folder / f"{fmu.name}.{extension}"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(fmu.path) as z:
+        out.write_bytes(z.read(member))
+    return out
+
+
+# What the wine runs measured (test_wine.py): shown at the end of the run and kept
+# in target/platforms/wine_vs_linux.txt.
+WINE_REPORT: list = []
+
+
+def pytest_terminal_summary(terminalreporter):
+    if not WINE_REPORT:
+        return
+    (WORK / "wine_vs_linux.txt").write_text("".join(line + "\n" for line in WINE_REPORT))
+    terminalreporter.section("win64 under wine against linux64")
+    for line in WINE_REPORT:
+        terminalreporter.write_line(line)
+
+
+# ---- the Windows side: the master built with mingw-w64, run under wine ----------------
+
+
+@dataclass
+class Wine:
+    loader: str
+    env: dict
+    drive_c: Path
+    exe_dir: Path
+
+    def run(self, *args, **kwargs) -> subprocess.CompletedProcess:
+        return run(self.loader, *args, env=self.env, **kwargs)
+
+
+def windows_path(path: Path, wine: Wine) -> str:
+    """A path of this machine as the wine process sees it (C: is the prefix's drive_c,
+    Z: the root of this machine)."""
+    path = path.resolve()
+    try:
+        return "C:\\" + str(path.relative_to(wine.drive_c)).replace("/", "\\")
+    except ValueError:
+        return "Z:" + str(path).replace("/", "\\")
+
+
+@pytest.fixture(scope="session")
+def masters() -> dict:
+    """The master built for Linux and for Windows, and the Windows stand-in of
+    bcryptprimitives.dll beside the Windows one."""
+    cc = tool("cc", "gcc")
+    mingw = tool("x86_64-w64-mingw32-gcc")
+    out = WORK / "master"
+    out.mkdir(parents=True, exist_ok=True)
+    flags = ["-O2", "-std=c11", "-Wall", "-Wextra", "-Werror"]
+    run(cc, *flags, "-o", out / "master", HERE / "master.c", "-ldl")
+    run(mingw, *flags, "-municode", "-o", out / "master.exe", HERE / "master.c")
+    run(mingw, "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-o", out / "bcryptprimitives.dll",
+        HERE / "bcryptprimitives.c", "-lbcrypt")
+    return {"linux64": out / "master", "win64": out / "master.exe", "stand_in": out / "bcryptprimitives.dll"}
+
+
+@pytest.fixture(scope="session")
+def wine(masters) -> Wine:
+    """A wine prefix of our own, its server and system processes started for the
+    whole session and ended after it.
+
+    Wine starts its system processes (services.exe, explorer.exe, ...) with the
+    first program of a server, and they inherit that program's stdout and stderr:
+    started under a test's captured pipes they would keep them open. So they are
+    started here with their output going nowhere, by a server that persists until
+    the end of the session (a server that ends with its last program would stop
+    and restart them for every run)."""
+    loader = tool("wine64", "/usr/lib/wine/wine64", "wine")
+    # Debian's wineserver script passes -p0 before our options: call the server itself.
+    server = tool("wineserver64", "/usr/lib/wine/wineserver64")
+    prefix = WORK / "wine"
+    env = dict(os.environ)
+    # No Mono or Gecko installers at the prefix's creation; no debug output.
+    env.update(WINEPREFIX=str(prefix), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=")
+    quiet = dict(env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if subprocess.run([server, "-p"], **quiet).returncode != 0:
+        # A server of this prefix left by an earlier run: end it and start ours.
+        subprocess.run([server, "-k"], **quiet)
+        subprocess.run([server, "-w"], **quiet)
+        subprocess.run([server, "-p"], **quiet, check=True)
+    try:
+        subprocess.run([loader, "wineboot", "--init"], **quiet, check=True)
+        yield Wine(loader, env, prefix / "drive_c", masters["win64"].parent)
+    finally:
+        subprocess.run([server, "-k"], **quiet)

@@ -169,6 +169,7 @@ def wine(masters) -> Wine:
     # No Mono or Gecko installers at the prefix's creation; no debug output.
     env.update(WINEPREFIX=str(prefix), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=")
     quiet = dict(env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    prefix.mkdir(parents=True, exist_ok=True)  # the server needs its folder
     if subprocess.run([server, "-p"], **quiet).returncode != 0:
         # A server of this prefix left by an earlier run: end it and start ours.
         subprocess.run([server, "-k"], **quiet)

@@ -37,6 +37,7 @@ LINUX_SYSTEM_LIBRARIES = re.compile(r"^(libc|libm|libdl|libpthread|librt|libgcc_
 
 # macOS: libraries of the system's own folders (its dyld shared cache).
 DARWIN_SYSTEM_LIBRARY = re.compile(r"^(/usr/lib/|/System/Library/)")
+DARWIN_MINIMUM = "11.0"
 
 
 def test_every_fmu_carries_three_platforms_and_one_model_description(fmu):
@@ -80,6 +81,9 @@ def test_win64_dll_exports_every_fmi2_function_and_imports_only_system_dlls(fmu)
 
 
 def test_darwin64_is_universal_with_system_libraries_and_no_build_path(fmu):
+    """Both architectures; per architecture: the install name, the libraries it
+    loads, the oldest macOS, the exports. zig's linker exports Rust's own
+    (mangled) symbols as well: it ignores the export list rustc passes."""
     dylib = binary(fmu, "darwin64", "dylib")
     objdump = llvm("llvm-objdump")
     fat = run(objdump, "--macho", "--universal-headers", dylib).stdout
@@ -95,6 +99,9 @@ def test_darwin64_is_universal_with_system_libraries_and_no_build_path(fmu):
         headers = run(objdump, "--macho", f"--arch={arch}", "--private-headers", dylib).stdout
         paths = re.findall(r"^\s*(?:name|path) (\S+) \(offset", headers, re.M)
         assert all(p.startswith(("@rpath/", "/usr/lib/", "/System/Library/")) for p in paths), (arch, paths)
+        # The oldest macOS it loads on: 11.0 (cargo fmu's MACOSX_DEPLOYMENT_TARGET).
+        minos = re.findall(r"^\s*minos (\S+)$", headers, re.M)
+        assert minos == [DARWIN_MINIMUM], (arch, minos)
         trie = run(objdump, "--macho", f"--arch={arch}", "--exports-trie", dylib).stdout
         exported = set(re.findall(r"\s_(fmi2\w+)$", trie, re.M))
         assert set(FMI2_FUNCTIONS) <= exported, (arch, sorted(set(FMI2_FUNCTIONS) - exported))

@@ -46,6 +46,8 @@ enum Need {
 /// absolute path it wrote the file to, a folder of this build machine.
 const DARWIN_INSTALL_NAME: &str = "-C link-arg=-Wl,-install_name,@rpath/libmr_suspension.dylib";
 
+const DARWIN_DEPLOYMENT_TARGET: &str = "11.0";
+
 const CROSS: [Cross; 2] = [
     Cross {
         platform: Platform::Win64,
@@ -80,6 +82,10 @@ const CROSS: [Cross; 2] = [
         ],
         library: "libmr_suspension.dylib",
         env: &[
+            // The oldest macOS the library loads on. Without it zig's linker
+            // records its own default, a recent release. 11.0 is the first
+            // with Apple Silicon, and the oldest zig links for.
+            ("MACOSX_DEPLOYMENT_TARGET", DARWIN_DEPLOYMENT_TARGET),
             (
                 "CARGO_TARGET_X86_64_APPLE_DARWIN_RUSTFLAGS",
                 DARWIN_INSTALL_NAME,

@@ -102,24 +102,24 @@ class Case:
         return [v for v in table.values() if v.causality == "output" and v.kind == kind]
 
 
-def demo(model: str) -> dict:
+def declaration(model: str) -> dict:
     return tomllib.loads((REPO_ROOT / "modelDescription" / f"{model}.toml").read_text())
 
 
 def default_experiment(model: str) -> Case:
     """The [default_experiment] with the [demo] table's parameters and inputs
     (offset + amplitude sin(2 pi frequency t + phase), phase in degrees)."""
-    declaration = demo(model)
-    experiment = declaration["default_experiment"]
+    table = declaration(model)
+    experiment = table["default_experiment"]
     h = experiment["step_size"]
     steps = int(round((experiment["stop_time"] - experiment["start_time"]) / h))
     t = np.arange(steps + 1) * h
     inputs = {}
-    for name, signal in declaration["demo"].get("inputs", {}).items():
+    for name, signal in table["demo"].get("inputs", {}).items():
         phase = math.radians(signal.get("phase", 0.0))
         inputs[name] = signal.get("offset", 0.0) + signal.get("amplitude", 0.0) * np.sin(
             2.0 * math.pi * signal.get("frequency", 0.0) * t + phase)
-    return Case(model, "default_experiment", h, steps, dict(declaration["demo"].get("parameters", {})), inputs)
+    return Case(model, "default_experiment", h, steps, dict(table["demo"].get("parameters", {})), inputs)
 
 
 def fig3(frequency: float, current: float) -> Case:
@@ -142,7 +142,8 @@ def quarter_car_run(name: str, tolerance: float | None) -> Case:
 def cases() -> list:
     found = [default_experiment("MRDamper"), default_experiment("QuarterCar")]
     found += [fig3(5.0, i) for i in FIG3A_CURRENTS]
-    found += [fig3(f, FIG3B_CURRENT) for f in FIG3B_FREQUENCIES if f != 5.0 or FIG3B_CURRENT not in FIG3A_CURRENTS]
+    # Fig. 3b at 5 Hz is a loop of Fig. 3a already.
+    found += [fig3(f, FIG3B_CURRENT) for f in FIG3B_FREQUENCIES if f != 5.0]
     for name in qs.RUNS:
         found += [quarter_car_run(name, None), quarter_car_run(name, QUARTER_CAR_REFERENCE_TOLERANCE)]
     return found

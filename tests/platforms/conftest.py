@@ -118,10 +118,6 @@ class Wine:
     loader: str
     env: dict
     drive_c: Path
-    exe_dir: Path
-
-    def run(self, *args, **kwargs) -> subprocess.CompletedProcess:
-        return run(self.loader, *args, env=self.env, **kwargs)
 
 
 def windows_path(path: Path, wine: Wine) -> str:
@@ -151,7 +147,7 @@ def masters() -> dict:
 
 
 @pytest.fixture(scope="session")
-def wine(masters) -> Wine:
+def wine() -> Wine:
     """A wine prefix of our own, its server and system processes started for the
     whole session and ended after it.
 
@@ -177,6 +173,6 @@ def wine(masters) -> Wine:
         subprocess.run([server, "-p"], **quiet, check=True)
     try:
         subprocess.run([loader, "wineboot", "--init"], **quiet, check=True)
-        yield Wine(loader, env, prefix / "drive_c", masters["win64"].parent)
+        yield Wine(loader, env, prefix / "drive_c")
     finally:
         subprocess.run([server, "-k"], **quiet)

@@ -38,12 +38,6 @@ MR_DAMPER_RELATIVE = 1e-12
 CASES = cases()
 
 
-def amplitude(y) -> float:
-    """As qc_support.amplitude: max(max |y|, half the peak-to-peak)."""
-    y = np.asarray(y, dtype=float)
-    return float(max(np.max(np.abs(y)), 0.5 * (np.max(y) - np.min(y))))
-
-
 @pytest.fixture(scope="session")
 def unpacked(wine) -> dict:
     """Each FMU unpacked under C:\\<UNUSUAL_FOLDER>\\<model>, with an (empty) resources folder."""
@@ -110,11 +104,11 @@ def test_win64_under_wine_agrees_with_linux64(case: Case, masters, wine, unpacke
         n_steps = int(li[-1, steps] + wi[-1, steps])
         groups = {"states": {}, "other outputs (reported)": {n: np.inf for n in names if n not in qs.STATES}}
         for k in qs.STATES:
-            scale = amplitude(lr[:, names.index(k)])
+            scale = qs.amplitude(lr[:, names.index(k)])
             groups["states"][k] = n_steps * tolerance * max(scale, qs.ERROR_FLOOR[k]) / scale
     relative = {}
     for j, name in enumerate(names):
-        scale = amplitude(lr[:, j])
+        scale = qs.amplitude(lr[:, j])
         diff = float(np.max(np.abs(wr[:, j] - lr[:, j])))
         relative[name] = diff / scale if scale > 0 else (0.0 if diff == 0 else np.inf)
     identical = int(np.sum(np.all(wr == lr, axis=1)))
@@ -129,7 +123,7 @@ def test_win64_under_wine_agrees_with_linux64(case: Case, masters, wine, unpacke
     differing = [(v.name, li[-1, j], wi[-1, j]) for j, v in enumerate(integers)
                  if not np.array_equal(wi[:, j], li[:, j])]
     if differing:
-        line += "; Integers that differ: " + ", ".join(f"{n} (last {a} vs {b})" for n, a, b in differing)
+        line += "; integers that differ: " + ", ".join(f"{n} (last {a} vs {b})" for n, a, b in differing)
     WINE_REPORT.append(line)
     print("\n" + line)
     assert not too_far, f"win64 off linux64 by more than the bound: {too_far} ({line})"

@@ -1,7 +1,7 @@
 //! Every tracked text file names only paths inside the repository.
 //!
 //! A clone holds the repository and nothing else, so no file may cite a build machine's trees
-//! (`/work/...`, `/home/...`, `/tmp/...` as a source location), the source documents the model
+//! (home, work or temporary trees, see `MACHINE_ROOTS`), the source documents the model
 //! was read from (the paper's OCR text and the reading notes live outside the repository; their
 //! reading is `docs/MODEL.md`), or a relative link, `#[path]` or `include!` that climbs out of the
 //! repository root. Citations of a tracked markdown file's sections (`docs/MODEL.md#k0`) must
@@ -497,16 +497,19 @@ mod matcher {
 
     #[test]
     fn finds_absolute_paths_into_machine_trees() {
-        for line in [
-            "It was written from the paper (`/work/shared/seed/000.txt`)",
-            "Run: cd /work/main && cargo test",
-            "    --json /tmp/wp.json",
-            "see /home/alice/notes.md",
-            "PATH=/usr/bin:/root/.cargo/bin",
-            "let p = \"/Users/me/x\";",
-            "/mnt/data/runs.csv is the input",
+        // The sample paths are put together here, so that this file names no
+        // machine's path itself.
+        for (before, root, after) in [
+            ("It was written from the paper (`", "/work/", "x/000.txt`)"),
+            ("Run: cd ", "/work/", "checkout && cargo test"),
+            ("    --json ", "/tmp/", "wp.json"),
+            ("see ", "/home/", "alice/notes.md"),
+            ("PATH=/usr/bin:", "/root/", "bin"),
+            ("let p = \"", "/Users/", "me/x\";"),
+            ("", "/mnt/", "data/runs.csv is the input"),
         ] {
-            assert_eq!(roots(line).len(), 1, "{line}");
+            let line = format!("{before}{root}{after}");
+            assert_eq!(roots(&line).len(), 1, "{line}");
         }
         assert_eq!(
             roots("cp /var/tmp/a /tmp/b"),
@@ -543,7 +546,7 @@ mod matcher {
             assert!(roots(line).is_empty(), "{line}: {:?}", roots(line));
         }
         assert_eq!(
-            roots("\"file:///work/main/fmu\""),
+            roots(&format!("\"file://{}x/fmu\"", MACHINE_ROOTS[0])),
             ["a file: URI into /work/"]
         );
         assert_eq!(
@@ -571,9 +574,12 @@ mod matcher {
 
     #[test]
     fn finds_names_of_outside_sources_in_any_case() {
-        let text = "A\n/work/shared/Model-Notes.md\nfrom shared/seed/ and the ride-standards\n";
+        let text = format!(
+            "A\n{}x/Model-Notes.md\nfrom shared/seed/ and the ride-standards\n",
+            MACHINE_ROOTS[0]
+        );
         let mut used = vec![false; ALLOWANCES.len()];
-        let findings = scan("reference/README.md", text, &mut used);
+        let findings = scan("reference/README.md", &text, &mut used);
         let lines: Vec<usize> = findings.iter().map(|f| f.line).collect();
         assert_eq!(lines, [2, 2, 3, 3], "{findings:?}");
         assert!(findings[1].what.contains("model-notes"));

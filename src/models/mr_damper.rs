@@ -30,7 +30,7 @@
 //! docs/MODEL.md#filter-start, docs/MODEL.md#initial-branch.
 
 use super::fitted_range::Excursions;
-use fmu_runtime::model::{Events, Model, ModelInfo};
+use fmu_runtime::model::{Events, Interface, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::{
     Branch, CurrentFactors, DamperForce, DamperParameters, current_factors, current_offsets,
@@ -367,7 +367,7 @@ impl Model for MrDamper {
     type Variables = Variables;
     const INFO: ModelInfo = declaration::INFO;
 
-    fn new() -> Self {
+    fn new(_interface: Interface) -> Self {
         Self {
             last: None,
             velocity_derivative: None,

@@ -15,6 +15,46 @@ pub struct ModelInfo {
     /// documentation/index.html of the FMU.
     pub documentation_html: &'static str,
     pub capabilities: Capabilities,
+    /// The Model Exchange interface, where the declaration has one.
+    pub model_exchange: Option<ModelExchangeInfo>,
+}
+
+/// What FMI 2.0 Model Exchange needs to know of a model, generated from the
+/// declaration's `[model_exchange]` table.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelExchangeInfo {
+    /// Table indices (positions in `VariableStore::TABLE`) of the continuous
+    /// states, in the order of fmi2GetContinuousStates.
+    pub states: &'static [usize],
+    /// Table indices of their time derivatives, in the same order; each is a
+    /// calculated variable, so `Model::calculate` gives the derivatives.
+    pub derivatives: &'static [usize],
+    /// How many event indicators fmi2GetEventIndicators returns.
+    pub event_indicators: usize,
+}
+
+/// The interface an instance was created for (fmi2Type).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    /// The importer integrates the continuous states; the model gives their
+    /// derivatives and event indicators, and changes discrete state in event
+    /// mode.
+    ModelExchange,
+    /// The model advances itself in `do_step`.
+    CoSimulation,
+}
+
+/// What one event-mode update (fmi2NewDiscreteStates) did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DiscreteUpdate {
+    /// Another update is needed at the same time (event iteration).
+    pub again: bool,
+    /// The continuous states jumped: the importer must read them again.
+    pub continuous_states_changed: bool,
+    /// The nominal values of the continuous states changed.
+    pub nominals_changed: bool,
+    /// The next time event, if the model has one.
+    pub next_event_time: Option<f64>,
 }
 
 /// Collects what a model reports during a step, each message under its
@@ -60,8 +100,8 @@ pub trait Model: Send + 'static {
     type Variables: VariableStore;
     const INFO: ModelInfo;
 
-    /// Hidden state at instantiation (and after fmi2Reset).
-    fn new() -> Self;
+    /// Hidden state at instantiation (and after fmi2Reset), for `interface`.
+    fn new(interface: Interface) -> Self;
 
     /// Checks the parameters once they are final (leaving initialization mode);
     /// an `Err` explains which value is unusable.
@@ -77,8 +117,8 @@ pub trait Model: Send + 'static {
         time: f64,
     ) -> Result<<Self::Variables as VariableStore>::Calculated, String>;
 
-    /// Advances the hidden state from `time` to `time + h`, the inputs in
-    /// `vars` being those at `time`.
+    /// Co-Simulation: advances the hidden state from `time` to `time + h`,
+    /// the inputs in `vars` being those at `time`.
     fn do_step(
         &mut self,
         vars: &Self::Variables,
@@ -127,6 +167,71 @@ pub trait Model: Send + 'static {
     ) -> Result<(), String> {
         let _ = (vars, time, outputs, rates);
         Err("this model gives no output derivatives".into())
+    }
+
+    // ---- Model Exchange (asked only when `INFO.model_exchange` is `Some`
+    // and the instance was created for `Interface::ModelExchange`). The
+    // continuous states are variables (`ModelExchangeInfo::states`) and their
+    // derivatives too, so `calculate` gives both: fmi2GetContinuousStates and
+    // fmi2GetDerivatives read what it computed.
+
+    /// Sets the continuous states, in `ModelExchangeInfo::states` order. The
+    /// runtime has checked the count and that each value is finite.
+    fn set_continuous_states(
+        &mut self,
+        vars: &Self::Variables,
+        states: &[f64],
+    ) -> Result<(), String> {
+        let _ = (vars, states);
+        Err("this model has no Model Exchange interface".into())
+    }
+
+    /// Nominal magnitudes of the continuous states, for the importer's error
+    /// control, written to `nominals` (the default: 1 for each).
+    fn nominal_continuous_states(&self, vars: &Self::Variables, nominals: &mut [f64]) {
+        let _ = vars;
+        nominals.fill(1.0);
+    }
+
+    /// The event indicators at `time`, with the inputs and continuous states
+    /// as set, written to `indicators` (`ModelExchangeInfo::event_indicators`
+    /// of them). A state event is where one changes sign.
+    fn event_indicators(
+        &self,
+        vars: &Self::Variables,
+        time: f64,
+        indicators: &mut [f64],
+    ) -> Result<(), String> {
+        let _ = (vars, time, indicators);
+        Err("this model has no Model Exchange interface".into())
+    }
+
+    /// Event mode (fmi2NewDiscreteStates): changes the discrete state at
+    /// `time`, where the importer found an indicator's sign change or a time
+    /// event, or after initialization. Called again while the update says
+    /// `again`.
+    fn update_discrete_states(
+        &mut self,
+        vars: &Self::Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> Result<DiscreteUpdate, String> {
+        let _ = (vars, time, events);
+        Err("this model has no Model Exchange interface".into())
+    }
+
+    /// fmi2CompletedIntegratorStep: the importer accepted its step to `time`
+    /// with the states as set. The model may update running quantities (such
+    /// as extremes) and report under `events`; it returns whether it needs
+    /// event mode now.
+    fn completed_integrator_step(
+        &mut self,
+        vars: &Self::Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> Result<bool, String> {
+        let _ = (vars, time, events);
+        Ok(false)
     }
 
     /// Writes the hidden state (the variables are saved by the runtime).

@@ -116,6 +116,7 @@ mod tests {
                 max_output_derivative_order: 0,
                 provides_directional_derivative: false,
             },
+            model_exchange: None,
         }
     }
 

@@ -17,7 +17,7 @@ mod recorder;
 mod snapshot;
 
 use super::fitted_range::Excursions;
-use fmu_runtime::model::{Events, Model, ModelInfo};
+use fmu_runtime::model::{Events, Interface, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::Branch;
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
@@ -80,7 +80,7 @@ impl Model for QuarterCarModel {
     type Variables = Variables;
     const INFO: ModelInfo = declaration::INFO;
 
-    fn new() -> Self {
+    fn new(_interface: Interface) -> Self {
         Self {
             state: None,
             integrator: Integrator::new(1e-4),

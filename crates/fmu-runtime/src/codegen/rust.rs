@@ -211,7 +211,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(s, "#[allow(dead_code)]").unwrap();
     writeln!(
         s,
-        "pub const INFO: ModelInfo = ModelInfo {{ model_identifier: {:?}, guid: GUID, model_description_xml: MODEL_DESCRIPTION_XML, documentation_html: DOCUMENTATION_HTML, capabilities: CAPABILITIES }};",
+        "pub const INFO: ModelInfo = ModelInfo {{ model_identifier: {:?}, guid: GUID, model_description_xml: MODEL_DESCRIPTION_XML, documentation_html: DOCUMENTATION_HTML, capabilities: CAPABILITIES, model_exchange: None }};",
         decl.model_identifier
     )
     .unwrap();

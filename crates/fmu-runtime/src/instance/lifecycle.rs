@@ -77,7 +77,7 @@ impl<M: Model + Clone> Instance<M> {
         self.run(Call::Reset, String::new, |s| {
             s.state = FmiState::Instantiated;
             s.vars = M::Variables::default();
-            s.model = M::new();
+            s.model = M::new(s.interface);
             s.dirty = true;
             s.time = 0.0;
             s.start_time = 0.0;

@@ -28,13 +28,14 @@ pub use saved_states::StateHandle;
 pub use status::{Status, StatusKind, StatusValue};
 
 use crate::log_categories::{CATEGORY_COUNT, LogCategory};
-use crate::model::{Events, Model};
+use crate::model::{Events, Interface, Model};
 use crate::variables::{CalculatedValues, VariableInfo, VariableStore, VariableType};
 use std::collections::HashMap;
 
 pub struct Instance<M: Model> {
     name: String,
     state: FmiState,
+    interface: Interface,
     vars: M::Variables,
     model: M,
     /// Inputs or parameters changed since the calculated variables were computed.
@@ -80,8 +81,9 @@ impl<M: Model + Clone> Instance<M> {
         Self {
             name: name.to_owned(),
             state: FmiState::Instantiated,
+            interface: Interface::CoSimulation,
             vars: M::Variables::default(),
-            model: M::new(),
+            model: M::new(Interface::CoSimulation),
             dirty: true,
             time: 0.0,
             start_time: 0.0,

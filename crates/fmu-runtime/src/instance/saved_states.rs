@@ -3,7 +3,7 @@
 //! `crate::state`), owned by the instance that handed it out.
 
 use super::{Call, FmiState, Instance, Status};
-use crate::model::Model;
+use crate::model::{Interface, Model};
 use crate::state::{StateError, StateReader, StateWriter};
 use crate::variables::{VariableStore, VariableType};
 
@@ -44,7 +44,7 @@ impl<M: Model + Clone> Instance<M> {
     }
 
     /// Parses a saved state completely before anything is replaced.
-    fn parse_state(bytes: &[u8]) -> Result<ParsedState<M>, StateError> {
+    fn parse_state(bytes: &[u8], interface: Interface) -> Result<ParsedState<M>, StateError> {
         let mut r = StateReader::new(bytes, M::INFO.guid)?;
         let state = FmiState::from_code(r.u8()?).ok_or(StateError::Invalid("FMI state"))?;
         if state == FmiState::Fatal {
@@ -63,7 +63,7 @@ impl<M: Model + Clone> Instance<M> {
                 VariableType::Boolean => vars.set_boolean(index, r.bool()?),
             }
         }
-        let mut model = M::new();
+        let mut model = M::new(interface);
         model.restore(&mut r)?;
         r.finish()?;
         Ok(ParsedState {
@@ -129,8 +129,8 @@ impl<M: Model + Clone> Instance<M> {
             Call::SetFMUstate,
             || format!("state={handle:#x}"),
             |s| {
-                let parsed =
-                    Self::parse_state(s.known_state(handle)?).map_err(|e| e.to_string())?;
+                let parsed = Self::parse_state(s.known_state(handle)?, s.interface)
+                    .map_err(|e| e.to_string())?;
                 s.state = parsed.state;
                 s.time = parsed.time;
                 s.start_time = parsed.start_time;
@@ -195,7 +195,7 @@ impl<M: Model + Clone> Instance<M> {
             Call::DeSerializeFMUstate,
             || format!("size={}, existing={existing:?}", bytes.len()),
             |s| {
-                Self::parse_state(bytes).map_err(|e| e.to_string())?;
+                Self::parse_state(bytes, s.interface).map_err(|e| e.to_string())?;
                 s.store_state(bytes.to_vec(), existing)
             },
         )

@@ -1,5 +1,5 @@
 //! The lag's model: its hidden state is the output, advanced exactly per step.
-use fmu_runtime::model::{Events, Model, ModelInfo};
+use fmu_runtime::model::{Events, Interface, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 
 mod declaration {
@@ -16,7 +16,7 @@ impl Model for Lag {
     type Variables = Variables;
     const INFO: ModelInfo = declaration::INFO;
 
-    fn new() -> Self {
+    fn new(_interface: Interface) -> Self {
         Self { y: 0.0 }
     }
 

@@ -2,7 +2,7 @@
 //! state `x` integrates `u` over each step unless `hold`, with an Integer and
 //! a Boolean parameter so that every getter and setter has a variable.
 
-use crate::model::{Events, Model, ModelInfo};
+use crate::model::{Events, Interface, Model, ModelInfo};
 use crate::state::{StateError, StateReader, StateWriter};
 use crate::variables::{
     CalculatedValues, Capabilities, Causality, Initial, Variability, VariableInfo, VariableStore,
@@ -173,9 +173,10 @@ impl Model for Gain {
             max_output_derivative_order: 1,
             provides_directional_derivative: true,
         },
+        model_exchange: None,
     };
 
-    fn new() -> Self {
+    fn new(_interface: Interface) -> Self {
         Self {
             x: 0.0,
             steps: 0,

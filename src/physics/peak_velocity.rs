@@ -128,6 +128,17 @@ impl PeakVelocityFilter {
         FilterStep::new(angular_cutoff, h).advance(self, input_start, input_end)
     }
 
+    /// The time derivative of the state for the input `input`: `(rate, wc^2 (input -
+    /// value) - 2 wc rate)`, the filter's equation as a first-order system, for an
+    /// integrator outside the model (FMI Model Exchange).
+    pub fn derivative(&self, angular_cutoff: f64, input: f64) -> (f64, f64) {
+        let wc = angular_cutoff;
+        (
+            self.rate,
+            wc * wc * (input - self.value) - 2.0 * wc * self.rate,
+        )
+    }
+
     /// `∂value/∂input_end` of [`advanced`](Self::advanced); the one-off form of
     /// [`FilterStep::end_input_weight`].
     pub fn end_input_weight(angular_cutoff: f64, h: f64) -> f64 {
@@ -261,6 +272,42 @@ mod tests {
         assert_eq!(
             instantaneous_peak_velocity_with_partials(0.01, 0.0, 1.0),
             (0.0, 0.0, 0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn derivative_is_the_rate_of_the_exact_step() {
+        // The exact step of a constant input over a short h, as a difference quotient,
+        // against the derivative: they differ by h/2 times the next derivative (bounded
+        // here by h times it), plus rounding.
+        let state = PeakVelocityFilter {
+            value: 0.3,
+            rate: -2.0,
+        };
+        for &(wc, input) in &[(TAU * 0.25, 0.2), (31.4, -0.1), (100.0, 0.7)] {
+            let (d_value, d_rate) = state.derivative(wc, input);
+            assert_eq!(d_value, state.rate);
+            let h = 1e-7;
+            let stepped = state.advanced(wc, input, input, h);
+            let rounding = 1e-8;
+            assert_close(
+                (stepped.value - state.value) / h,
+                d_value,
+                h * d_rate.abs() + rounding,
+                "value's rate",
+            );
+            let next = wc * wc * state.rate.abs() + 2.0 * wc * d_rate.abs();
+            assert_close(
+                (stepped.rate - state.rate) / h,
+                d_rate,
+                h * next + rounding,
+                "rate's rate",
+            );
+        }
+        // At rest at its input the filter stays.
+        assert_eq!(
+            PeakVelocityFilter::at_rest(0.4).derivative(31.4, 0.4),
+            (0.0, 0.0)
         );
     }
 

@@ -87,7 +87,7 @@ impl QuarterCar {
     }
 
     /// The filter's derivatives for an eq. 6 input `u`.
-    fn filter_rates(&self, y: &State, u: f64) -> (f64, f64) {
+    pub(super) fn filter_rates(&self, y: &State, u: f64) -> (f64, f64) {
         let wc = self.angular_cutoff;
         (
             y[PEAK_VELOCITY_RATE],

@@ -64,6 +64,21 @@ impl QuarterCar {
         }
     }
 
+    /// The right-hand side at the point `e` was evaluated at, from its
+    /// accelerations and eq. 6 value (no second force evaluation): equal to
+    /// `rhs` there bit for bit, the same expressions of the same values.
+    pub fn rate_at(&self, y: &State, e: &Evaluation) -> State {
+        let (dm, dr) = self.filter_rates(y, e.raw_peak_velocity);
+        State::from([
+            y[V_S],
+            e.sprung_acceleration,
+            y[V_U],
+            e.unsprung_acceleration,
+            dm,
+            dr,
+        ])
+    }
+
     /// [`QuarterCar::evaluate`] at a point whose right-hand side `dydt` is
     /// already known (the solver's last point) and whose road displacement and
     /// velocity are `road`: no damper force evaluation. While moving, the
@@ -109,6 +124,35 @@ mod tests {
     use super::*;
     use crate::physics::mr_damper::Branch;
     use crate::solver::System;
+
+    #[test]
+    fn rate_at_an_evaluation_is_the_right_hand_side() {
+        for control in CONTROLS {
+            let q = car(control);
+            for mode in [
+                Mode::Moving {
+                    branch: Branch::Accelerating,
+                    side: Side::Rebound,
+                },
+                Mode::Moving {
+                    branch: Branch::Decelerating,
+                    side: Side::Compression,
+                },
+                Mode::Locked {
+                    branch: Branch::Decelerating,
+                },
+            ] {
+                for scale in [0.01, 0.3, 1.0, 3.0] {
+                    let y = sample_state() * scale;
+                    let t = 0.7 * scale;
+                    let rhs = q.rhs(&mode, t, &y);
+                    assert_eq!(q.rate_at(&y, &q.evaluate(&mode, t, &y)), rhs, "{mode:?}");
+                    let reused = q.evaluate_with_rate(&mode, t, &y, &rhs, q.road.at(t));
+                    assert_eq!(q.rate_at(&y, &reused), rhs, "{mode:?} from the rate");
+                }
+            }
+        }
+    }
 
     #[test]
     fn evaluation_from_a_known_rate_matches() {

@@ -17,6 +17,9 @@ pub struct Declaration {
     pub description: String,
     pub capabilities: Capabilities,
     pub default_experiment: DefaultExperiment,
+    /// The FMI 2.0 Model Exchange interface, if the model has one.
+    #[serde(default)]
+    pub model_exchange: Option<ModelExchange>,
     /// The variables in declaration order, and groups included in place.
     #[serde(rename = "variables")]
     pub entries: Vec<toml::Table>,
@@ -63,6 +66,16 @@ pub struct Capabilities {
     pub can_interpolate_inputs: bool,
     pub max_output_derivative_order: u32,
     pub provides_directional_derivative: bool,
+}
+
+/// `[model_exchange]`: the model also exports FMI 2.0 Model Exchange. Its
+/// continuous states are the variables that a variable's `derivative_of`
+/// names, in the order their derivatives are declared.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelExchange {
+    /// numberOfEventIndicators, fixed for the model.
+    pub event_indicators: usize,
 }
 
 #[derive(Debug, Deserialize)]
@@ -139,8 +152,18 @@ pub struct Variable {
     pub unit: Option<String>,
     #[serde(default)]
     pub display_unit: Option<String>,
+    /// For an output, the inputs it depends on directly; for a derivative,
+    /// the continuous states and inputs it depends on (optional).
     #[serde(default)]
     pub depends_on: Option<Vec<String>>,
+    /// For an output of a model with Model Exchange: the continuous states it
+    /// depends on (omitted: every state).
+    #[serde(default)]
+    pub depends_on_states: Option<Vec<String>>,
+    /// Makes this variable the time derivative of the named one, which
+    /// becomes a continuous state.
+    #[serde(default)]
+    pub derivative_of: Option<String>,
     pub description: String,
 }
 
@@ -186,6 +209,15 @@ impl Variable {
         ) && self.variability != Variability::Constant
     }
 
+    /// The Rust name of the variable: its field, and in upper case its `vr::`
+    /// constant. FMI's `der(x)` becomes `der_x`.
+    pub fn field_name(&self) -> String {
+        match derivative_name(&self.name) {
+            Some(state) => format!("der_{state}"),
+            None => self.name.clone(),
+        }
+    }
+
     pub fn needs_start(&self) -> bool {
         self.causality == Causality::Input
             || matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx))
@@ -197,8 +229,17 @@ pub fn load(path: &std::path::Path) -> Result<Declaration, String> {
     let read = |p: &std::path::Path| {
         std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))
     };
+    parse(&read(path)?, path)
+}
+
+/// A declaration from its text; `path` names it in errors, and groups are
+/// included relative to its folder.
+pub fn parse(text: &str, path: &std::path::Path) -> Result<Declaration, String> {
+    let read = |p: &std::path::Path| {
+        std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))
+    };
     let mut decl: Declaration =
-        toml::from_str(&read(path)?).map_err(|e| format!("{}: {e}", path.display()))?;
+        toml::from_str(text).map_err(|e| format!("{}: {e}", path.display()))?;
     let dir = path.parent().unwrap_or(std::path::Path::new("."));
     for (n, entry) in std::mem::take(&mut decl.entries).into_iter().enumerate() {
         match entry.get("include") {
@@ -241,6 +282,31 @@ pub fn load(path: &std::path::Path) -> Result<Declaration, String> {
 
 const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
 
+/// `x` of a name `der(x)`.
+fn derivative_name(name: &str) -> Option<&str> {
+    name.strip_prefix("der(")?.strip_suffix(')')
+}
+
+impl Declaration {
+    /// Indices (in `variables`) of the continuous states and of their
+    /// derivatives, in state order: the order the derivatives are declared.
+    pub fn states(&self) -> Vec<(usize, usize)> {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter_map(|(d, v)| {
+                let state = v.derivative_of.as_ref()?;
+                Some((self.index_of(state)?, d))
+            })
+            .collect()
+    }
+
+    /// Index of the variable named `name`.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.variables.iter().position(|v| v.name == name)
+    }
+}
+
 fn is_rust_identifier(name: &str) -> bool {
     let mut chars = name.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
@@ -266,10 +332,17 @@ pub fn check(decl: &Declaration, units: &UnitTable) -> Result<(), String> {
     let mut references = HashSet::new();
     for v in &decl.variables {
         let what = |msg: &str| Err(format!("variable {}: {msg}", v.name));
-        if !is_rust_identifier(&v.name) {
-            return what("the name must be a Rust identifier (it names a field)");
+        if !is_rust_identifier(&v.field_name()) {
+            return what(
+                "the name must be a Rust identifier or der(<identifier>) (it names a field)",
+            );
         }
-        if !names.insert(v.name.clone()) || !consts.insert(v.name.to_uppercase()) {
+        if derivative_name(&v.name).is_some()
+            && derivative_name(&v.name) != v.derivative_of.as_deref()
+        {
+            return what("a name der(x) is only for the variable with derivative_of = \"x\"");
+        }
+        if !names.insert(v.name.clone()) || !consts.insert(v.field_name().to_uppercase()) {
             return what("the name is not unique (case-insensitively)");
         }
         if !references.insert((v.kind as u8, v.value_reference)) {
@@ -347,27 +420,103 @@ pub fn check(decl: &Declaration, units: &UnitTable) -> Result<(), String> {
         } else if v.display_unit.is_some() {
             return what("a display unit needs a unit");
         }
-        match (&v.depends_on, v.causality) {
-            (None, Output) => {
-                return what("an output must declare depends_on (inputs it depends on directly)");
-            }
-            (Some(_), c) if c != Output => return what("only outputs declare depends_on"),
-            (Some(deps), _) => {
-                for dep in deps {
-                    let Some(input) = decl.variables.iter().find(|w| &w.name == dep) else {
-                        return what("depends_on names an unknown variable");
-                    };
-                    if input.causality != Input {
-                        return what("an output can depend directly only on inputs");
-                    }
-                }
-            }
-            (None, _) => {}
-        }
+        check_dependencies(decl, v)?;
     }
+    check_model_exchange(decl)?;
     let e = &decl.default_experiment;
     if !(e.start_time.is_finite() && e.stop_time > e.start_time && e.step_size > 0.0) {
         return Err("default_experiment must have start < stop and step_size > 0".into());
+    }
+    Ok(())
+}
+
+/// `depends_on` and `depends_on_states`: an output lists the inputs it depends
+/// on directly (and, under Model Exchange, optionally the states); a local
+/// derivative may list the states and inputs it depends on.
+fn check_dependencies(decl: &Declaration, v: &Variable) -> Result<(), String> {
+    let what = |msg: &str| Err(format!("variable {}: {msg}", v.name));
+    let find = |name: &String| decl.variables.iter().find(|w| &w.name == name);
+    let is_state = |name: &String| {
+        decl.variables
+            .iter()
+            .any(|w| w.derivative_of.as_ref() == Some(name))
+    };
+    let output = v.causality == Causality::Output;
+    match &v.depends_on {
+        None if output => {
+            return what("an output must declare depends_on (inputs it depends on directly)");
+        }
+        Some(_) if !output && v.derivative_of.is_none() => {
+            return what("only outputs and derivatives declare depends_on");
+        }
+        Some(deps) => {
+            for dep in deps {
+                let Some(known) = find(dep) else {
+                    return what("depends_on names an unknown variable");
+                };
+                let input = known.causality == Causality::Input;
+                if output && !input {
+                    return what(
+                        "an output can depend directly only on inputs (states go in depends_on_states)",
+                    );
+                }
+                if !input && !is_state(dep) {
+                    return what("a derivative can depend only on continuous states and inputs");
+                }
+            }
+        }
+        None => {}
+    }
+    if let Some(states) = &v.depends_on_states {
+        if !output || decl.model_exchange.is_none() {
+            return what("only outputs of a model with [model_exchange] declare depends_on_states");
+        }
+        if let Some(bad) = states.iter().find(|s| !is_state(s)) {
+            return what(&format!(
+                "depends_on_states names {bad}, which is no continuous state"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The continuous states and their derivatives: each derivative is a
+/// calculated continuous Real of its own, the derivative of exactly one state,
+/// which is a calculated continuous Real too (not an input or parameter).
+fn check_model_exchange(decl: &Declaration) -> Result<(), String> {
+    let mut states = HashSet::new();
+    for v in &decl.variables {
+        let Some(state) = &v.derivative_of else {
+            continue;
+        };
+        let what = |msg: &str| Err(format!("variable {}: {msg}", v.name));
+        if decl.model_exchange.is_none() {
+            return what("derivative_of needs a [model_exchange] table");
+        }
+        if !(v.kind == VariableType::Real
+            && v.variability == Variability::Continuous
+            && matches!(v.causality, Causality::Local | Causality::Output)
+            && v.initial == Some(Initial::Calculated))
+        {
+            return what(
+                "a derivative is a Real local or output, continuous, initial = \"calculated\"",
+            );
+        }
+        let Some(x) = decl.variables.iter().find(|w| &w.name == state) else {
+            return what("derivative_of names an unknown variable");
+        };
+        if !(x.kind == VariableType::Real
+            && x.variability == Variability::Continuous
+            && matches!(x.causality, Causality::Local | Causality::Output))
+        {
+            return what("derivative_of must name a continuous Real local or output");
+        }
+        if x.name == v.name {
+            return what("a variable cannot be its own derivative");
+        }
+        if !states.insert(state.clone()) {
+            return what("that state already has a derivative");
+        }
     }
     Ok(())
 }

@@ -9,6 +9,8 @@
 pub mod declaration;
 mod registry;
 mod rust;
+#[cfg(test)]
+mod tests;
 pub mod xml;
 
 use std::fmt::Write as _;

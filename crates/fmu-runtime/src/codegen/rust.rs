@@ -44,13 +44,34 @@ fn start_value(v: &super::declaration::Variable) -> String {
     }
 }
 
+/// `ModelInfo::model_exchange`: the table indices of the states and their
+/// derivatives, in state order, and the count of event indicators.
+fn model_exchange(decl: &Declaration) -> String {
+    let Some(me) = &decl.model_exchange else {
+        return "None".into();
+    };
+    let (states, derivatives): (Vec<String>, Vec<String>) = decl
+        .states()
+        .into_iter()
+        .map(|(x, d)| (x.to_string(), d.to_string()))
+        .unzip();
+    format!(
+        "Some(::fmu_runtime::model::ModelExchangeInfo {{ states: &[{}], derivatives: &[{}], event_indicators: {} }})",
+        states.join(", "),
+        derivatives.join(", "),
+        me.event_indicators
+    )
+}
+
 /// Value references of the Real inputs an output depends on directly (the
-/// declaration checks that `depends_on` names inputs only).
+/// declaration checks that an output's `depends_on` names inputs only; a
+/// derivative's dependencies on states are the XML's alone).
 fn depends_on(decl: &Declaration, v: &super::declaration::Variable) -> String {
     let references: Vec<String> = v
         .depends_on
         .iter()
         .flatten()
+        .filter(|_| v.causality == Causality::Output)
         .map(|name| {
             let known = decl.variables.iter().find(|k| &k.name == name).unwrap();
             format!("{}", known.value_reference)
@@ -87,7 +108,7 @@ fn field_struct<'a>(
     writeln!(s, "pub struct {name} {{").unwrap();
     for v in fields {
         writeln!(s, "    /// {}", v.description.replace('\n', " ")).unwrap();
-        writeln!(s, "    pub {}: {},", v.name, rust_type(v.kind)).unwrap();
+        writeln!(s, "    pub {}: {},", v.field_name(), rust_type(v.kind)).unwrap();
     }
     writeln!(s, "}}").unwrap();
 }
@@ -124,7 +145,7 @@ fn calculated_struct(s: &mut String, decl: &Declaration) {
     // sum is 0 exactly when every Real is finite: no branch per variable.
     let terms: Vec<String> = reals
         .iter()
-        .map(|(_, v)| format!("0.0 * self.{}", v.name))
+        .map(|(_, v)| format!("0.0 * self.{}", v.field_name()))
         .collect();
     writeln!(s, "        if {} == 0.0 {{", balanced_sum(&terms)).unwrap();
     writeln!(s, "            return None;").unwrap();
@@ -133,7 +154,7 @@ fn calculated_struct(s: &mut String, decl: &Declaration) {
         writeln!(
             s,
             "        if !self.{}.is_finite() {{ return Some({i}); }}",
-            v.name
+            v.field_name()
         )
         .unwrap();
     }
@@ -211,8 +232,9 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(s, "#[allow(dead_code)]").unwrap();
     writeln!(
         s,
-        "pub const INFO: ModelInfo = ModelInfo {{ model_identifier: {:?}, guid: GUID, model_description_xml: MODEL_DESCRIPTION_XML, documentation_html: DOCUMENTATION_HTML, capabilities: CAPABILITIES, model_exchange: None }};",
-        decl.model_identifier
+        "pub const INFO: ModelInfo = ModelInfo {{ model_identifier: {:?}, guid: GUID, model_description_xml: MODEL_DESCRIPTION_XML, documentation_html: DOCUMENTATION_HTML, capabilities: CAPABILITIES, model_exchange: {} }};",
+        decl.model_identifier,
+        model_exchange(decl)
     )
     .unwrap();
     writeln!(s).unwrap();
@@ -232,7 +254,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         writeln!(
             s,
             "    pub const {}: u32 = {};",
-            v.name.to_uppercase(),
+            v.field_name().to_uppercase(),
             v.value_reference
         )
         .unwrap();
@@ -301,7 +323,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(s, "    fn default() -> Self {{").unwrap();
     writeln!(s, "        Self {{").unwrap();
     for v in vars {
-        writeln!(s, "            {}: {},", v.name, start_value(v)).unwrap();
+        writeln!(s, "            {}: {},", v.field_name(), start_value(v)).unwrap();
     }
     writeln!(s, "        }}").unwrap();
     writeln!(s, "    }}").unwrap();
@@ -347,7 +369,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         writeln!(s, "    fn {name}(&self, index: usize) -> {ty} {{").unwrap();
         writeln!(s, "        match index {{").unwrap();
         for (i, v) in &of_kind {
-            writeln!(s, "            {i} => self.{},", v.name).unwrap();
+            writeln!(s, "            {i} => self.{},", v.field_name()).unwrap();
         }
         writeln!(
             s,
@@ -369,7 +391,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
         .unwrap();
         writeln!(s, "        match index {{").unwrap();
         for (i, v) in &of_kind {
-            writeln!(s, "            {i} => self.{} = value,", v.name).unwrap();
+            writeln!(s, "            {i} => self.{} = value,", v.field_name()).unwrap();
         }
         writeln!(
             s,
@@ -382,7 +404,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     writeln!(s, "    fn calculated(&self) -> Calculated {{").unwrap();
     writeln!(s, "        Calculated {{").unwrap();
     for v in vars.iter().filter(|v| v.is_calculated()) {
-        writeln!(s, "            {0}: self.{0},", v.name).unwrap();
+        writeln!(s, "            {0}: self.{0},", v.field_name()).unwrap();
     }
     writeln!(s, "        }}").unwrap();
     writeln!(s, "    }}").unwrap();
@@ -393,7 +415,7 @@ pub fn rust_module(decl: &Declaration, guid: &str, xml_file: &str, html_file: &s
     )
     .unwrap();
     for v in vars.iter().filter(|v| v.is_calculated()) {
-        writeln!(s, "        self.{0} = values.{0};", v.name).unwrap();
+        writeln!(s, "        self.{0} = values.{0};", v.field_name()).unwrap();
     }
     writeln!(s, "    }}").unwrap();
     writeln!(s, "}}").unwrap();

@@ -3,7 +3,7 @@
 //! complete. fmpy's `validate_fmu` is the gate the tests apply to the result.
 
 use super::declaration::{
-    Causality, Declaration, Initial, Start, UnitTable, Variability, VariableType,
+    Causality, Declaration, Initial, Start, UnitTable, Variability, Variable, VariableType,
 };
 use crate::log_categories::LOG_CATEGORIES;
 use std::fmt::Write;
@@ -71,13 +71,24 @@ pub fn model_description(decl: &Declaration, units: &UnitTable, guid: &str, tool
     writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#).unwrap();
     writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="{}">"#,
         escape(&decl.model_name),
         guid,
         escape(&decl.description),
-        escape(tool)
+        escape(tool),
+        decl.model_exchange.as_ref().map_or(0, |me| me.event_indicators)
     )
     .unwrap();
+    // Schema order: ModelExchange before CoSimulation. Directional
+    // derivatives with respect to the states are not provided.
+    if decl.model_exchange.is_some() {
+        writeln!(
+            x,
+            r#"  <ModelExchange modelIdentifier="{}" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
+            escape(&decl.model_identifier)
+        )
+        .unwrap();
+    }
     writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="{}" maxOutputDerivativeOrder="{}" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="{}"/>"#,
@@ -145,6 +156,9 @@ pub fn model_description(decl: &Declaration, units: &UnitTable, guid: &str, tool
     )
     .unwrap();
 
+    // FMI 2.0 ModelStructure and `derivative` refer to variables by their
+    // 1-based index.
+    let index_of = |name: &str| decl.index_of(name).unwrap() + 1;
     writeln!(x, "  <ModelVariables>").unwrap();
     for (index, v) in decl.variables.iter().enumerate() {
         writeln!(x, "    <!-- index {} -->", index + 1).unwrap();
@@ -185,6 +199,9 @@ pub fn model_description(decl: &Declaration, units: &UnitTable, guid: &str, tool
         if let Some(hi) = v.max {
             write!(attrs, r#" max="{}""#, bound(hi)).unwrap();
         }
+        if let Some(state) = &v.derivative_of {
+            write!(attrs, r#" derivative="{}""#, index_of(state)).unwrap();
+        }
         let element = match v.kind {
             VariableType::Real => "Real",
             VariableType::Integer => "Integer",
@@ -195,8 +212,6 @@ pub fn model_description(decl: &Declaration, units: &UnitTable, guid: &str, tool
     }
     writeln!(x, "  </ModelVariables>").unwrap();
 
-    // FMI 2.0 ModelStructure refers to variables by their 1-based index.
-    let index_of = |name: &str| decl.variables.iter().position(|v| v.name == name).unwrap() + 1;
     let outputs: Vec<_> = decl
         .variables
         .iter()
@@ -206,31 +221,34 @@ pub fn model_description(decl: &Declaration, units: &UnitTable, guid: &str, tool
     if !outputs.is_empty() {
         writeln!(x, "    <Outputs>").unwrap();
         for v in &outputs {
-            let deps = v.depends_on.as_deref().unwrap_or_default();
-            let indices: Vec<String> = deps.iter().map(|d| index_of(d).to_string()).collect();
-            let kinds: Vec<&str> = deps.iter().map(|_| "dependent").collect();
-            writeln!(
-                x,
-                r#"      <Unknown index="{}" dependencies="{}" dependenciesKind="{}"/>"#,
-                index_of(&v.name),
-                indices.join(" "),
-                kinds.join(" ")
-            )
-            .unwrap();
+            unknown(&mut x, index_of(&v.name), dependencies(decl, v).as_deref());
         }
         writeln!(x, "    </Outputs>").unwrap();
     }
-    // Outputs computed at initialization, and calculated parameters, are the
+    let states = decl.states();
+    if !states.is_empty() {
+        writeln!(x, "    <Derivatives>").unwrap();
+        for &(_, d) in &states {
+            let v = &decl.variables[d];
+            unknown(&mut x, d + 1, dependencies(decl, v).as_deref());
+        }
+        writeln!(x, "    </Derivatives>").unwrap();
+    }
+    // Outputs computed at initialization, calculated parameters and (under
+    // Model Exchange) the states and derivatives not set exactly are the
     // initial unknowns; without a dependencies attribute each one depends on
     // all knowns (inputs and exact parameters), which is the truth here.
+    let is_state = |i: usize| states.iter().any(|&(x, d)| i == x || i == d);
     let initial_unknowns: Vec<_> = decl
         .variables
         .iter()
-        .filter(|v| {
-            (v.causality == Causality::Output
-                && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
+        .enumerate()
+        .filter(|&(i, v)| {
+            let calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
+            (calculated && (v.causality == Causality::Output || is_state(i)))
                 || v.causality == Causality::CalculatedParameter
         })
+        .map(|(_, v)| v)
         .collect();
     if !initial_unknowns.is_empty() {
         writeln!(x, "    <InitialUnknowns>").unwrap();
@@ -242,6 +260,43 @@ pub fn model_description(decl: &Declaration, units: &UnitTable, guid: &str, tool
     writeln!(x, "  </ModelStructure>").unwrap();
     writeln!(x, "</fmiModelDescription>").unwrap();
     x
+}
+
+/// One `<Unknown>` of the ModelStructure; `None` dependencies: on every known.
+fn unknown(x: &mut String, index: usize, dependencies: Option<&[usize]>) {
+    let Some(deps) = dependencies else {
+        writeln!(x, r#"      <Unknown index="{index}"/>"#).unwrap();
+        return;
+    };
+    let indices: Vec<String> = deps.iter().map(|d| d.to_string()).collect();
+    let kinds: Vec<&str> = deps.iter().map(|_| "dependent").collect();
+    writeln!(
+        x,
+        r#"      <Unknown index="{index}" dependencies="{}" dependenciesKind="{}"/>"#,
+        indices.join(" "),
+        kinds.join(" ")
+    )
+    .unwrap();
+}
+
+/// 1-based indices of the knowns an output or a derivative depends on. An
+/// output: the inputs of `depends_on` (in declared order), and under Model
+/// Exchange the states (`depends_on_states`, or every one), all sorted. A
+/// local derivative: its `depends_on`, or every known when omitted (`None`).
+fn dependencies(decl: &Declaration, v: &Variable) -> Option<Vec<usize>> {
+    let index_of = |name: &String| decl.index_of(name).unwrap() + 1;
+    let mut deps: Vec<usize> = v.depends_on.as_ref()?.iter().map(index_of).collect();
+    if v.causality == Causality::Output && decl.model_exchange.is_some() {
+        match &v.depends_on_states {
+            Some(states) => deps.extend(states.iter().map(index_of)),
+            None => deps.extend(decl.states().iter().map(|&(x, _)| x + 1)),
+        }
+    }
+    if decl.model_exchange.is_some() {
+        deps.sort_unstable();
+        deps.dedup();
+    }
+    Some(deps)
 }
 
 /// documentation/index.html: the model's prose with the variable table
@@ -274,7 +329,7 @@ pub fn documentation(decl: &Declaration, prose: &str, guid: &str) -> String {
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{kind}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&v.name),
             causality(v.causality),
-            variability(v.variability),
+            role(decl, v),
             v.value_reference,
             escape(&start),
             escape(&range),
@@ -291,4 +346,23 @@ pub fn documentation(decl: &Declaration, prose: &str, guid: &str) -> String {
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:auto;line-height:1.4}}table{{border-collapse:collapse;font-size:90%}}td,th{{border:1px solid #ccc;padding:2px 6px;vertical-align:top}}code{{white-space:nowrap}}</style>\n</head>\n<body>\n{body}</body>\n</html>\n",
         escape(&decl.model_name)
     )
+}
+
+/// The variability cell of the documentation's table, which also marks the
+/// continuous states (numbered as fmi2GetContinuousStates orders them) and
+/// their derivatives.
+fn role(decl: &Declaration, v: &Variable) -> String {
+    let state = decl
+        .states()
+        .iter()
+        .position(|&(x, _)| decl.variables[x].name == v.name);
+    match (state, &v.derivative_of) {
+        (Some(k), _) => format!(
+            "{} (continuous state {})",
+            variability(v.variability),
+            k + 1
+        ),
+        (None, Some(x)) => format!("{} (derivative of {x})", variability(v.variability)),
+        (None, None) => variability(v.variability).into(),
+    }
 }

@@ -13,15 +13,16 @@ mod car;
 mod derivatives;
 mod energy;
 mod inputs;
+mod model_exchange;
 mod recorder;
 mod snapshot;
 
 use super::fitted_range::Excursions;
-use fmu_runtime::model::{Events, Interface, Model, ModelInfo};
+use fmu_runtime::model::{DiscreteUpdate, Events, Interface, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::Branch;
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
-use crate::solver::{Integrator, Tolerances, advance};
+use crate::solver::{Integrator, MAX_EVENTS, Tolerances, advance};
 use car::{build_car, check_parameters, initial};
 use energy::{EnergyLedger, mechanical_energy};
 use inputs::RoadInputs;
@@ -60,6 +61,11 @@ pub struct QuarterCarModel {
     /// Which of v_rel, i, v_m, f are outside the damper's fitted range
     /// (range warnings, checked at communication points).
     excursions: Excursions,
+    /// The interface the instance was made for.
+    interface: Interface,
+    /// Model Exchange: which switch functions of the current mode were
+    /// positive at the last event (or the start), so fire once they are not.
+    armed: [bool; MAX_EVENTS],
 }
 
 impl QuarterCarModel {
@@ -80,7 +86,7 @@ impl Model for QuarterCarModel {
     type Variables = Variables;
     const INFO: ModelInfo = declaration::INFO;
 
-    fn new(_interface: Interface) -> Self {
+    fn new(interface: Interface) -> Self {
         Self {
             state: None,
             integrator: Integrator::new(1e-4),
@@ -90,13 +96,18 @@ impl Model for QuarterCarModel {
             car: None,
             end: None,
             excursions: Excursions::default(),
+            interface,
+            armed: [false; MAX_EVENTS],
         }
     }
 
-    fn exit_initialization(&mut self, vars: &Variables, _time: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, vars: &Variables, time: f64) -> Result<(), String> {
         check_parameters(vars)?;
         self.state = Some(initial(vars));
         self.car = Some(build_car(vars));
+        if self.interface == Interface::ModelExchange {
+            self.arm(vars, time);
+        }
         Ok(())
     }
 
@@ -117,9 +128,14 @@ impl Model for QuarterCarModel {
             }
             _ => q.evaluate(&mode, time, &y),
         };
-        let (lo, hi) = self
-            .step_extremes
-            .unwrap_or((e.sprung_acceleration, e.sprung_acceleration));
+        let a_s = e.sprung_acceleration;
+        let (mut lo, mut hi) = self.step_extremes.unwrap_or((a_s, a_s));
+        if self.interface == Interface::ModelExchange {
+            // Since the start, up to the current point.
+            (lo, hi) = (lo.min(a_s), hi.max(a_s));
+        }
+        let rate = q.rate_at(&y, &e);
+        let power = Self::energy_rates(&q, time, &y, &rate);
         Ok(Calculated {
             x_s: y[index::X_S],
             x_u: y[index::X_U],
@@ -149,6 +165,16 @@ impl Model for QuarterCarModel {
             },
             internal_steps: self.integrator.statistics.steps.min(i32::MAX as u64) as i32,
             events: self.integrator.statistics.events.min(i32::MAX as u64) as i32,
+            v_m_rate: y[index::PEAK_VELOCITY_RATE],
+            der_x_s: rate[index::X_S],
+            der_v_s: rate[index::V_S],
+            der_x_u: rate[index::X_U],
+            der_v_u: rate[index::V_U],
+            der_v_m: rate[index::PEAK_VELOCITY],
+            der_v_m_rate: rate[index::PEAK_VELOCITY_RATE],
+            der_work_road: power[0],
+            der_dissipated_damper: power[1],
+            der_dissipated_tire: power[2],
         })
     }
 
@@ -238,6 +264,42 @@ impl Model for QuarterCarModel {
             _ => return Err(format!("{} takes no derivative", VARIABLES[index].name)),
         }
         Ok(())
+    }
+
+    fn set_continuous_states(&mut self, vars: &Variables, states: &[f64]) -> Result<(), String> {
+        self.set_states(vars, states)
+    }
+
+    fn nominal_continuous_states(&self, _vars: &Variables, nominals: &mut [f64]) {
+        Self::nominals(nominals);
+    }
+
+    fn event_indicators(
+        &self,
+        vars: &Variables,
+        time: f64,
+        indicators: &mut [f64],
+    ) -> Result<(), String> {
+        self.indicators(vars, time, indicators)
+    }
+
+    fn update_discrete_states(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> Result<DiscreteUpdate, String> {
+        self.event_update(vars, time, events)
+    }
+
+    fn completed_integrator_step(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> Result<bool, String> {
+        self.integrator_step(vars, time, events);
+        Ok(false)
     }
 
     fn save(&self, out: &mut StateWriter) {

@@ -81,6 +81,7 @@ impl QuarterCarModel {
         out.f64(t0);
         out.f64(v0);
         self.excursions.write(out);
+        self.armed.iter().for_each(|armed| out.bool(*armed));
     }
 
     pub(super) fn read_snapshot(&mut self, input: &mut StateReader) -> Result<(), StateError> {
@@ -123,6 +124,9 @@ impl QuarterCarModel {
         let last = (input.finite_f64()?, input.finite_f64()?);
         self.inputs.last_velocity = has_last.then_some(last);
         self.excursions = Excursions::read(input)?;
+        for armed in self.armed.iter_mut() {
+            *armed = input.bool()?;
+        }
         // Rebuilt from the restored parameters on first use.
         self.car = None;
         self.end = None;

@@ -26,11 +26,16 @@
 //!   rather than keeping a copy and checking that it still applies, which
 //!   costs about as much.
 //!
+//! Under Model Exchange the importer integrates the stroke and the filter
+//! instead (`model_exchange`).
+//!
 //! Conventions: docs/MODEL.md#stroke-reconstruction, docs/MODEL.md#branch-deadband,
 //! docs/MODEL.md#filter-start, docs/MODEL.md#initial-branch.
 
+mod model_exchange;
+
 use super::fitted_range::Excursions;
-use fmu_runtime::model::{Events, Interface, Model, ModelInfo};
+use fmu_runtime::model::{DiscreteUpdate, Events, Interface, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::{
     Branch, CurrentFactors, DamperForce, DamperParameters, current_factors, current_offsets,
@@ -40,6 +45,7 @@ use crate::physics::peak_velocity::{
     FilterStep, PeakVelocityFilter, instantaneous_peak_velocity,
     instantaneous_peak_velocity_with_partials,
 };
+use model_exchange::Exchange;
 use std::cell::Cell;
 
 /// The variables whose excursions from the damper's fitted range are
@@ -83,6 +89,10 @@ pub struct MrDamper {
     /// Derived quantities for the next call that needs them again; no part of
     /// the state (not saved, and valid for any state).
     reuse: Reuse,
+    /// The interface the instance was made for.
+    interface: Interface,
+    /// Model Exchange: the states and the branch, from initialization on.
+    exchange: Option<Exchange>,
 }
 
 /// The constant terms of the current factors, `[L(a2 I0), L(a3 I1)]`, with
@@ -331,6 +341,14 @@ fn branch_code(branch: Branch) -> u8 {
     }
 }
 
+fn read_branch(input: &mut StateReader) -> Result<Branch, StateError> {
+    match input.u8()? {
+        1 => Ok(Branch::Accelerating),
+        0 => Ok(Branch::Decelerating),
+        _ => Err(StateError::Invalid("hysteresis branch")),
+    }
+}
+
 fn write_point(out: &mut StateWriter, p: &Point) {
     out.f64(p.velocity);
     out.option_f64(p.velocity_derivative);
@@ -354,11 +372,7 @@ fn read_point(input: &mut StateReader) -> Result<Point, StateError> {
             value: input.finite_f64()?,
             rate: input.finite_f64()?,
         },
-        branch: match input.u8()? {
-            1 => Branch::Accelerating,
-            0 => Branch::Decelerating,
-            _ => return Err(StateError::Invalid("hysteresis branch")),
-        },
+        branch: read_branch(input)?,
         velocity_extreme: input.finite_f64()?,
     })
 }
@@ -367,13 +381,15 @@ impl Model for MrDamper {
     type Variables = Variables;
     const INFO: ModelInfo = declaration::INFO;
 
-    fn new(_interface: Interface) -> Self {
+    fn new(interface: Interface) -> Self {
         Self {
             last: None,
             velocity_derivative: None,
             current_derivative: None,
             excursions: Excursions::default(),
             reuse: Reuse::default(),
+            interface,
+            exchange: None,
         }
     }
 
@@ -390,15 +406,30 @@ impl Model for MrDamper {
                 vars.a0
             ));
         }
+        if self.interface == Interface::ModelExchange {
+            self.exchange_start(vars)?;
+        }
         Ok(())
     }
 
     fn calculate(&self, vars: &Variables, _time: f64) -> Result<Calculated, String> {
+        if self.interface == Interface::ModelExchange {
+            return Ok(self.exchange_calculated(vars));
+        }
         let p = self.point(vars);
         let peak_velocity = if vars.filter {
             p.filter.value
         } else {
             p.raw_peak_velocity
+        };
+        // The filter's rates at the point (0 with the filter off).
+        let filter_rates = if vars.filter {
+            p.filter.derivative(
+                PeakVelocityFilter::angular_cutoff(vars.f_c),
+                p.raw_peak_velocity,
+            )
+        } else {
+            (0.0, 0.0)
         };
         let parameters = parameters(vars);
         let force = damper_force_values(
@@ -421,6 +452,10 @@ impl Model for MrDamper {
             } else {
                 -1
             },
+            v_m_rate: filter_rates.0,
+            der_x: p.velocity,
+            der_v_m: filter_rates.0,
+            der_v_m_rate: filter_rates.1,
         })
     }
 
@@ -521,6 +556,43 @@ impl Model for MrDamper {
         }
     }
 
+    fn set_continuous_states(&mut self, vars: &Variables, states: &[f64]) -> Result<(), String> {
+        self.set_states(vars, states)
+    }
+
+    fn nominal_continuous_states(&self, _vars: &Variables, nominals: &mut [f64]) {
+        Self::nominals(nominals);
+    }
+
+    fn event_indicators(
+        &self,
+        vars: &Variables,
+        _time: f64,
+        indicators: &mut [f64],
+    ) -> Result<(), String> {
+        self.indicators(vars, indicators);
+        Ok(())
+    }
+
+    fn update_discrete_states(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> Result<DiscreteUpdate, String> {
+        Ok(self.event_update(vars, time, events))
+    }
+
+    fn completed_integrator_step(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> Result<bool, String> {
+        self.integrator_step(vars, time, events);
+        Ok(false)
+    }
+
     fn save(&self, out: &mut StateWriter) {
         out.bool(self.last.is_some());
         if let Some((point, h)) = &self.last {
@@ -530,6 +602,14 @@ impl Model for MrDamper {
         out.option_f64(self.velocity_derivative);
         out.option_f64(self.current_derivative);
         self.excursions.write(out);
+        out.bool(self.exchange.is_some());
+        if let Some(s) = &self.exchange {
+            out.f64(s.stroke);
+            out.f64(s.filter.value);
+            out.f64(s.filter.rate);
+            out.u8(branch_code(s.branch));
+            out.bool(s.armed);
+        }
     }
 
     fn restore(&mut self, input: &mut StateReader) -> Result<(), StateError> {
@@ -546,6 +626,19 @@ impl Model for MrDamper {
         self.velocity_derivative = input.option_f64()?;
         self.current_derivative = input.option_f64()?;
         self.excursions = Excursions::read(input)?;
+        self.exchange = if input.bool()? {
+            Some(Exchange {
+                stroke: input.finite_f64()?,
+                filter: PeakVelocityFilter {
+                    value: input.finite_f64()?,
+                    rate: input.finite_f64()?,
+                },
+                branch: read_branch(input)?,
+                armed: input.bool()?,
+            })
+        } else {
+            None
+        };
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! needs to find a model by GUID and create an instance of it.
 
 use crate::instance::{Api, Instance, LogSink};
-use crate::model::{Model, ModelInfo};
+use crate::model::{Interface, Model, ModelInfo};
 use crate::variables::{VariableInfo, VariableStore};
 
 /// One exported model: its identity, its variable table, and how to create an
@@ -12,12 +12,19 @@ pub struct Registered {
     pub info: ModelInfo,
     /// The generated variable table.
     pub variables: &'static [VariableInfo],
-    /// Creates an instance with the given instance name, logging switch and log sink.
-    pub new_instance: fn(&str, bool, LogSink) -> Box<dyn Api>,
+    /// Creates an instance with the given instance name, interface, logging
+    /// switch and log sink (Model Exchange only where `info.model_exchange`
+    /// is `Some`).
+    pub new_instance: fn(&str, Interface, bool, LogSink) -> Box<dyn Api>,
 }
 
-fn new_instance<M: Model + Clone>(name: &str, logging_on: bool, sink: LogSink) -> Box<dyn Api> {
-    Box::new(Instance::<M>::new(name, logging_on, sink))
+fn new_instance<M: Model + Clone>(
+    name: &str,
+    interface: Interface,
+    logging_on: bool,
+    sink: LogSink,
+) -> Box<dyn Api> {
+    Box::new(Instance::<M>::new(name, interface, logging_on, sink))
 }
 
 /// The registry entry of model `M`.

@@ -9,7 +9,7 @@
 use std::fmt;
 
 pub const MAGIC: &[u8; 8] = b"MRFMUSTA";
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const END_MARKER: u32 = 0x454e_4421;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -17,7 +17,12 @@ pub enum StateError {
     Truncated,
     BadMagic,
     UnsupportedVersion(u32),
-    WrongModel { expected: String, found: String },
+    WrongModel {
+        expected: String,
+        found: String,
+    },
+    /// Saved by an instance of the other interface (names: saved, this one).
+    WrongInterface(&'static str, &'static str),
     Invalid(&'static str),
     TrailingBytes(usize),
 }
@@ -39,6 +44,10 @@ impl fmt::Display for StateError {
                     "the state belongs to the FMU with GUID {found}, not {expected}"
                 )
             }
+            StateError::WrongInterface(saved, this) => write!(
+                f,
+                "the state was saved by a {saved} instance; this instance is {this}"
+            ),
             StateError::Invalid(what) => write!(f, "the serialized state holds an invalid {what}"),
             StateError::TrailingBytes(n) => {
                 write!(f, "{n} unexpected bytes after the serialized state")

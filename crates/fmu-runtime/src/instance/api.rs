@@ -2,7 +2,7 @@
 //! that takes an instance, independent of the model type.
 
 use super::{Call, Instance, StateHandle, Status, StatusKind, StatusValue};
-use crate::model::Model;
+use crate::model::{DiscreteUpdate, Model};
 
 /// The instance as the C layer sees it, independent of the model type.
 pub trait Api: Send {
@@ -53,6 +53,19 @@ pub trait Api: Send {
     ) -> Status;
     fn do_step(&mut self, current_time: f64, step_size: f64, no_set_state_prior: bool) -> Status;
     fn cancel_step(&mut self) -> Status;
+    // Model Exchange: each array holds exactly one value per state or indicator.
+    fn set_time(&mut self, time: f64) -> Status;
+    fn set_continuous_states(&mut self, x: &[f64]) -> Status;
+    fn get_continuous_states(&mut self, x: &mut [f64]) -> Status;
+    fn get_derivatives(&mut self, dx: &mut [f64]) -> Status;
+    fn get_event_indicators(&mut self, z: &mut [f64]) -> Status;
+    fn get_nominals_of_continuous_states(&mut self, nominals: &mut [f64]) -> Status;
+    fn enter_event_mode(&mut self) -> Status;
+    /// The update's flags and next time event, for fmi2EventInfo.
+    fn new_discrete_states(&mut self) -> Result<DiscreteUpdate, Status>;
+    fn enter_continuous_time_mode(&mut self) -> Status;
+    /// Whether the model needs event mode now.
+    fn completed_integrator_step(&mut self, no_set_state_prior: bool) -> Result<bool, Status>;
     fn get_status(&mut self, call: Call, kind: Option<StatusKind>) -> Result<StatusValue, Status>;
     /// Refuses a call whose raw arguments the C layer found unusable (NULL, bad UTF-8).
     fn refuse(&mut self, call: Call, why: &str) -> Status;
@@ -165,6 +178,36 @@ impl<M: Model + Clone> Api for Instance<M> {
     }
     fn cancel_step(&mut self) -> Status {
         Instance::cancel_step(self)
+    }
+    fn set_time(&mut self, time: f64) -> Status {
+        Instance::set_time(self, time)
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        Instance::set_continuous_states(self, x)
+    }
+    fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
+        Instance::get_continuous_states(self, x)
+    }
+    fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
+        Instance::get_derivatives(self, dx)
+    }
+    fn get_event_indicators(&mut self, z: &mut [f64]) -> Status {
+        Instance::get_event_indicators(self, z)
+    }
+    fn get_nominals_of_continuous_states(&mut self, nominals: &mut [f64]) -> Status {
+        Instance::get_nominals_of_continuous_states(self, nominals)
+    }
+    fn enter_event_mode(&mut self) -> Status {
+        Instance::enter_event_mode(self)
+    }
+    fn new_discrete_states(&mut self) -> Result<DiscreteUpdate, Status> {
+        Instance::new_discrete_states(self)
+    }
+    fn enter_continuous_time_mode(&mut self) -> Status {
+        Instance::enter_continuous_time_mode(self)
+    }
+    fn completed_integrator_step(&mut self, no_set_state_prior: bool) -> Result<bool, Status> {
+        Instance::completed_integrator_step(self, no_set_state_prior)
     }
     fn get_status(&mut self, call: Call, kind: Option<StatusKind>) -> Result<StatusValue, Status> {
         Instance::get_status(self, call, kind)

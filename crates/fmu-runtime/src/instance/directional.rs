@@ -3,7 +3,7 @@
 //! declared dependencies allow one.
 
 use super::{Call, Instance, Scratch, Status};
-use crate::model::Model;
+use crate::model::{Interface, Model};
 use crate::variables::{Causality, VariableType};
 
 impl<M: Model + Clone> Instance<M> {
@@ -22,6 +22,14 @@ impl<M: Model + Clone> Instance<M> {
             return Self::unless_empty(
                 unknowns.is_empty(),
                 "providesDirectionalDerivative is false: this FMU gives no directional derivatives",
+            );
+        }
+        // The XML's ModelExchange element declares none: the knowns of Model
+        // Exchange include the states, whose partials no model gives.
+        if self.interface == Interface::ModelExchange {
+            return Self::unless_empty(
+                unknowns.is_empty(),
+                "providesDirectionalDerivative is false for Model Exchange: this instance gives no directional derivatives",
             );
         }
         Self::check_counts(knowns.len(), seed.len())?;

@@ -2,7 +2,7 @@
 //! mode, termination and reset.
 
 use super::{Call, FmiState, Instance, Status};
-use crate::model::Model;
+use crate::model::{Interface, Model};
 
 /// `value` if finite, else why `what` is refused.
 #[inline]
@@ -61,7 +61,12 @@ impl<M: Model + Clone> Instance<M> {
             s.model.exit_initialization(&s.vars, s.time)?;
             s.dirty = true;
             s.calculate()?;
-            s.state = FmiState::StepComplete;
+            // Model Exchange continues in event mode, where the importer
+            // asks for the first discrete update (fmi2NewDiscreteStates).
+            s.state = match s.interface {
+                Interface::CoSimulation => FmiState::StepComplete,
+                Interface::ModelExchange => FmiState::EventMode,
+            };
             Ok(Status::Ok)
         })
     }

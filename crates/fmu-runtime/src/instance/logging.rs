@@ -29,6 +29,13 @@ impl<M: Model + Clone> Instance<M> {
         }
     }
 
+    /// Logs what the model reported in its last step or update (`scratch.events`).
+    pub(super) fn log_events(&self) {
+        for (category, message) in self.scratch.events.messages() {
+            self.log(Status::Ok, *category, message);
+        }
+    }
+
     pub(super) fn log_call(&self, call: Call, args: impl FnOnce() -> String) {
         if self.log_enabled[LogCategory::Calls as usize] {
             self.log(

@@ -1,7 +1,8 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine, every argument
-//! and access check, status escalation and logging. This is the only place
-//! where FMI's rules live; models never see them, and the C layer (`ffi/`)
-//! only turns raw C arguments into the Rust values used here.
+//! One FMU instance: the FMI 2.0 Co-Simulation and Model Exchange state
+//! machines, every argument and access check, status escalation and logging.
+//! This is the only place where FMI's rules live; models never see them, and
+//! the C layer (`ffi/`) only turns raw C arguments into the Rust values used
+//! here.
 //!
 //! This file holds the instance's fields and how its calculated variables are
 //! kept up to date; each group of FMI functions has a file of its own, and
@@ -13,6 +14,7 @@ mod derivatives;
 mod directional;
 mod lifecycle;
 mod logging;
+mod model_exchange;
 mod saved_states;
 mod status;
 mod stepping;
@@ -77,13 +79,15 @@ struct Scratch {
 }
 
 impl<M: Model + Clone> Instance<M> {
-    pub fn new(name: &str, logging_on: bool, sink: LogSink) -> Self {
+    /// An instance for `interface`; the C layer creates Model Exchange
+    /// instances only of models that have that interface.
+    pub fn new(name: &str, interface: Interface, logging_on: bool, sink: LogSink) -> Self {
         Self {
             name: name.to_owned(),
             state: FmiState::Instantiated,
-            interface: Interface::CoSimulation,
+            interface,
             vars: M::Variables::default(),
-            model: M::new(Interface::CoSimulation),
+            model: M::new(interface),
             dirty: true,
             time: 0.0,
             start_time: 0.0,

@@ -2,6 +2,7 @@
 //! their serialization. A state is kept serialized (the format of
 //! `crate::state`), owned by the instance that handed it out.
 
+use super::status::interface_name;
 use super::{Call, FmiState, Instance, Status};
 use crate::model::{Interface, Model};
 use crate::state::{StateError, StateReader, StateWriter};
@@ -11,6 +12,14 @@ use crate::variables::{VariableStore, VariableType};
 /// owns every state it handed out, so a handle it does not know is refused
 /// rather than dereferenced.
 pub type StateHandle = usize;
+
+/// The interface as saved: its fmi2Type.
+fn interface_code(interface: Interface) -> u8 {
+    match interface {
+        Interface::ModelExchange => 0,
+        Interface::CoSimulation => 1,
+    }
+}
 
 struct ParsedState<M: Model> {
     state: FmiState,
@@ -27,6 +36,7 @@ impl<M: Model + Clone> Instance<M> {
     fn save(&self) -> Vec<u8> {
         let mut w = StateWriter::new(M::INFO.guid);
         w.u8(self.state as u8);
+        w.u8(interface_code(self.interface));
         w.f64(self.time);
         w.f64(self.start_time);
         w.option_f64(self.stop_time);
@@ -48,6 +58,25 @@ impl<M: Model + Clone> Instance<M> {
         let mut r = StateReader::new(bytes, M::INFO.guid)?;
         let state = FmiState::from_code(r.u8()?).ok_or(StateError::Invalid("FMI state"))?;
         if state == FmiState::Fatal {
+            return Err(StateError::Invalid("FMI state"));
+        }
+        let saved = match r.u8()? {
+            0 => Interface::ModelExchange,
+            1 => Interface::CoSimulation,
+            _ => return Err(StateError::Invalid("interface")),
+        };
+        if saved != interface {
+            return Err(StateError::WrongInterface(
+                interface_name(saved),
+                interface_name(interface),
+            ));
+        }
+        // Each interface has states of its own.
+        let other = match interface {
+            Interface::ModelExchange => [FmiState::StepComplete, FmiState::StepFailed],
+            Interface::CoSimulation => [FmiState::EventMode, FmiState::ContinuousTimeMode],
+        };
+        if other.contains(&state) {
             return Err(StateError::Invalid("FMI state"));
         }
         let time = r.finite_f64()?;

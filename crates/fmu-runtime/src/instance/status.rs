@@ -3,7 +3,14 @@
 //! Error state (the Fatal state is final).
 
 use super::{Call, FmiState, Instance, LogCategory};
-use crate::model::Model;
+use crate::model::{Interface, Model};
+
+pub(super) fn interface_name(interface: Interface) -> &'static str {
+    match interface {
+        Interface::ModelExchange => "Model Exchange",
+        Interface::CoSimulation => "Co-Simulation",
+    }
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {
@@ -71,6 +78,14 @@ impl<M: Model + Clone> Instance<M> {
                 &format!("{}: the instance is in the Fatal state", call.name()),
             );
             return Status::Fatal;
+        }
+        if let Some(only) = call.interface().filter(|&i| i != self.interface) {
+            let why = format!(
+                "a {} function, but this instance was instantiated for {}",
+                interface_name(only),
+                interface_name(self.interface)
+            );
+            return self.fail(call, &why);
         }
         if !call.allowed_in(self.state) {
             let why = format!(

@@ -57,9 +57,7 @@ impl<M: Model + Clone> Instance<M> {
                     s.time = time_before;
                     return Err(why);
                 }
-                for (category, message) in s.scratch.events.messages() {
-                    s.log(Status::Ok, *category, message);
-                }
+                s.log_events();
                 Ok(Status::Ok)
             },
         )

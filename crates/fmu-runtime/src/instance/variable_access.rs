@@ -9,7 +9,7 @@ use crate::variables::{
 };
 
 impl<M: Model + Clone> Instance<M> {
-    /// Which variables may be set in which state (FMI 2.0 section 4.2.4, notes 6-8).
+    /// Which variables may be set in which state (FMI 2.0 sections 4.2.4, notes 6-8, and 3.2.3, notes 3-5).
     fn check_settable(state: FmiState, info: &VariableInfo) -> Result<(), String> {
         let allowed = match state {
             FmiState::Instantiated => {
@@ -21,7 +21,11 @@ impl<M: Model + Clone> Instance<M> {
                 info.variability != Variability::Constant
                     && (info.causality == Causality::Input || info.initial == Some(Initial::Exact))
             }
-            FmiState::StepComplete => {
+            // Note 4 of section 3.2.3: between events only continuous inputs change.
+            FmiState::ContinuousTimeMode => {
+                info.causality == Causality::Input && info.variability == Variability::Continuous
+            }
+            FmiState::StepComplete | FmiState::EventMode => {
                 info.causality == Causality::Input
                     || (info.causality == Causality::Parameter
                         && info.variability == Variability::Tunable)

@@ -1,16 +1,21 @@
 //! The instance's own tests, on a small model: the calls of a co-simulation
 //! cycle allocate nothing once the instance has seen them, with logging off.
 
+mod calling_sequence;
 mod counting_allocator;
 mod gain;
+mod model_exchange;
+mod sawtooth;
 
 use super::{Api, Instance, Status};
+use crate::model::Interface;
 use counting_allocator::allocations;
 use gain::{Gain, HOLD, K, N, U, Y};
 
 fn initialized(logging_on: bool) -> Box<dyn Api> {
     let mut s: Box<dyn Api> = Box::new(Instance::<Gain>::new(
         "gain",
+        Interface::CoSimulation,
         logging_on,
         Box::new(|_, _, _| {}),
     ));

@@ -2115,8 +2115,17 @@ fn corrupt_serialized_states_are_refused() {
             |_| {},
             deserialize(with(offset, 9)),
         );
+        // The interface follows the state code: 0 is Model Exchange's fmi2Type.
+        check_refusal(
+            model,
+            "Model Exchange state",
+            call,
+            "saved by a Model Exchange instance; this instance is Co-Simulation",
+            to_step_complete,
+            deserialize(with(offset + 1, 0)),
+        );
         let mut nan_time = good.clone();
-        nan_time[offset + 1..offset + 9].copy_from_slice(&f64::NAN.to_le_bytes());
+        nan_time[offset + 2..offset + 10].copy_from_slice(&f64::NAN.to_le_bytes());
         check_refusal(
             model,
             "NaN time",

@@ -188,7 +188,12 @@ fn model_variables_match_the_runtime_table_and_start_values() {
     assert_eq!(root.required("variableNamingConvention"), "flat");
     let cs = root.only("CoSimulation");
     assert_eq!(cs.required("modelIdentifier"), "MRDamper");
-    assert!(root.child("ModelExchange").is_none(), "Co-Simulation only");
+    let info = MODELS.iter().find(|m| m.info.guid == GUID).unwrap().info;
+    assert_eq!(
+        root.child("ModelExchange").is_some(),
+        info.model_exchange.is_some(),
+        "a ModelExchange element exactly when the declaration has [model_exchange]"
+    );
     for (flag, value) in [
         ("canHandleVariableCommunicationStepSize", "true"),
         ("canInterpolateInputs", "true"),
@@ -452,13 +457,16 @@ fn model_structure_lists_the_outputs_with_their_declared_dependencies() {
             "output {}",
             info.name
         );
-        let expected: Vec<usize> = deps.iter().map(|d| index_of(d)).collect();
-        assert_eq!(
-            indices(unknown.attr("dependencies")),
-            expected,
-            "dependencies of {}",
-            info.name
-        );
+        let mut expected: Vec<usize> = deps.iter().map(|d| index_of(d)).collect();
+        // Under Model Exchange the states are knowns too: the inputs are
+        // compared here, the states in the test of every model.
+        let mut inputs: Vec<usize> = indices(unknown.attr("dependencies"))
+            .into_iter()
+            .filter(|&k| VARIABLES[k - 1].causality == Causality::Input)
+            .collect();
+        inputs.sort_unstable();
+        expected.sort_unstable();
+        assert_eq!(inputs, expected, "dependencies of {}", info.name);
         let kinds: Vec<&str> = unknown
             .attr("dependenciesKind")
             .unwrap_or("")
@@ -466,7 +474,7 @@ fn model_structure_lists_the_outputs_with_their_declared_dependencies() {
             .collect();
         assert_eq!(
             kinds.len(),
-            expected.len(),
+            indices(unknown.attr("dependencies")).len(),
             "one dependenciesKind per dependency of {}",
             info.name
         );
@@ -672,16 +680,22 @@ fn every_model_description_declares_its_units_categories_and_hashes_to_its_guid(
         assert_eq!(listed, outputs, "{id}: ModelStructure/Outputs");
 
         // The runtime answers directional derivatives from its table's
-        // dependencies, so they must be the XML's.
+        // dependencies, so they must be the XML's (its inputs; under Model
+        // Exchange the XML lists the states too, which the table leaves out).
         let table = model.variables;
         for unknown in structure.child("Outputs").unwrap().children("Unknown") {
             let row = &table[number(unknown.required("index")) as usize - 1];
-            let listed: Vec<u32> = indices(unknown.attr("dependencies"))
+            let mut listed: Vec<u32> = indices(unknown.attr("dependencies"))
                 .into_iter()
+                .filter(|&k| variables[k - 1].required("causality") == "input")
                 .map(|k| number(variables[k - 1].required("valueReference")) as u32)
                 .collect();
-            assert_eq!(listed, row.depends_on, "{id}: dependencies of {}", row.name);
+            let mut table_inputs = row.depends_on.to_vec();
+            listed.sort_unstable();
+            table_inputs.sort_unstable();
+            assert_eq!(listed, table_inputs, "{id}: dependencies of {}", row.name);
         }
+        model_exchange_matches_the_table(id, &root, model);
         let caps = model.info.capabilities;
         let cs = root.only("CoSimulation");
         assert_eq!(
@@ -714,7 +728,93 @@ fn every_model_description_declares_its_units_categories_and_hashes_to_its_guid(
     assert_eq!(guids.len(), MODELS.len(), "GUIDs are unique");
 }
 
+/// The XML's Model Exchange parts against `ModelInfo::model_exchange`: the
+/// element, the event indicators, each derivative's `derivative` attribute and
+/// the `<Derivatives>` in state order; outputs depend on inputs and states
+/// only. Without Model Exchange, none of them.
+fn model_exchange_matches_the_table(id: &str, root: &Element, model: &fmu_runtime::Registered) {
+    let variables: Vec<&Element> = root
+        .only("ModelVariables")
+        .children("ScalarVariable")
+        .collect();
+    let derivative_of = |k: usize| {
+        variables[k].children[0]
+            .attr("derivative")
+            .map(|i| number(i) as usize - 1)
+    };
+    let structure = root.only("ModelStructure");
+    let indicators = number(root.required("numberOfEventIndicators")) as usize;
+    let Some(me) = model.info.model_exchange else {
+        assert!(root.child("ModelExchange").is_none(), "{id}");
+        assert_eq!(indicators, 0, "{id}");
+        assert!(structure.child("Derivatives").is_none(), "{id}");
+        assert!(
+            (0..variables.len()).all(|k| derivative_of(k).is_none()),
+            "{id}"
+        );
+        return;
+    };
+    let element = root.only("ModelExchange");
+    assert_eq!(element.required("modelIdentifier"), id);
+    assert_eq!(
+        element.required("providesDirectionalDerivative"),
+        "false",
+        "{id}"
+    );
+    assert_eq!(element.required("canGetAndSetFMUstate"), "true", "{id}");
+    assert_eq!(
+        indicators, me.event_indicators,
+        "{id}: numberOfEventIndicators"
+    );
+    assert_eq!(me.states.len(), me.derivatives.len());
+    let with_attribute: Vec<usize> = (0..variables.len())
+        .filter(|&k| derivative_of(k).is_some())
+        .collect();
+    let mut derivatives = me.derivatives.to_vec();
+    derivatives.sort_unstable();
+    assert_eq!(with_attribute, derivatives, "{id}: the derivatives");
+    for (&x, &d) in me.states.iter().zip(me.derivatives) {
+        assert_eq!(
+            derivative_of(d),
+            Some(x),
+            "{id}: {} is d/dt of {}",
+            model.variables[d].name,
+            model.variables[x].name
+        );
+    }
+    let listed: Vec<usize> = structure
+        .only("Derivatives")
+        .children("Unknown")
+        .map(|u| number(u.required("index")) as usize - 1)
+        .collect();
+    assert_eq!(listed, me.derivatives, "{id}: <Derivatives> in state order");
+    for unknown in structure.only("Outputs").children("Unknown") {
+        for k in indices(unknown.attr("dependencies")) {
+            let input = variables[k - 1].required("causality") == "input";
+            assert!(
+                input || me.states.contains(&(k - 1)),
+                "{id}: an output depends on {k}"
+            );
+        }
+    }
+}
+
 // ---- the exported symbols ------------------------------------------------------------
+
+/// The Model Exchange functions, exported beside `common::EXPORTED` (the
+/// common and Co-Simulation ones).
+const MODEL_EXCHANGE_FUNCTIONS: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetNominalsOfContinuousStates",
+];
 
 #[test]
 fn the_library_exports_exactly_the_fmi2_functions() {
@@ -751,10 +851,12 @@ fn the_library_exports_exactly_the_fmi2_functions() {
     symbols.sort_by(|a, b| a.1.cmp(&b.1));
     let names: Vec<&str> = symbols.iter().map(|(_, n)| n.as_str()).collect();
     let mut expected = common::EXPORTED.to_vec();
+    expected.extend(MODEL_EXCHANGE_FUNCTIONS);
     expected.sort();
+    assert_eq!(expected.len(), 44);
     assert_eq!(
         names, expected,
-        "exactly the 34 FMI 2.0 functions and nothing else:\n{text}"
+        "exactly the 44 FMI 2.0 functions (Co-Simulation and Model Exchange) and nothing else:\n{text}"
     );
     assert!(
         symbols.iter().all(|(kind, _)| kind == "T"),

@@ -1,4 +1,5 @@
-//! Turns Rust models into FMI 2.0 Co-Simulation FMUs.
+//! Turns Rust models into FMI 2.0 Co-Simulation (and, where declared, Model
+//! Exchange) FMUs.
 //!
 //! A model is a struct that implements [`model::Model`], with its interface
 //! declared once in a TOML file. At build time `codegen` (feature `codegen`)

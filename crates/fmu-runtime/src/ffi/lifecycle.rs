@@ -5,6 +5,7 @@
 use super::logger::{CLogger, c_string};
 use super::{Component, LIVE, MODELS, slice, text, usable, with_instance};
 use ::fmu_runtime::instance::{Call, LogSink, Status};
+use ::fmu_runtime::model::Interface;
 use ::fmu_runtime::registry::find;
 use ::fmu_runtime::types::*;
 use ::fmu_runtime::uri::resource_directory;
@@ -65,11 +66,6 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if functions.allocateMemory.is_none() || functions.freeMemory.is_none() {
             return refuse("allocateMemory and freeMemory must not be NULL");
         }
-        if fmuType != fmi2CoSimulation {
-            return refuse(&format!(
-                "fmuType {fmuType} requested, but this FMU implements only Co-Simulation ({fmi2CoSimulation})"
-            ));
-        }
         // SAFETY: fmuGUID is NULL or NUL-terminated (FMI contract).
         let Some(guid) = (unsafe { text(fmuGUID) }) else {
             return refuse("fmuGUID is NULL");
@@ -87,6 +83,21 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 known.join(", ")
             ));
         };
+        let interface = match fmuType {
+            fmi2CoSimulation => Interface::CoSimulation,
+            fmi2ModelExchange if model.info.model_exchange.is_some() => Interface::ModelExchange,
+            fmi2ModelExchange => {
+                return refuse(&format!(
+                    "fmuType {fmuType} requested, but this FMU implements only Co-Simulation ({fmi2CoSimulation}): {} has no Model Exchange interface",
+                    model.info.model_identifier
+                ));
+            }
+            _ => {
+                return refuse(&format!(
+                    "fmuType {fmuType} is neither fmi2ModelExchange ({fmi2ModelExchange}) nor fmi2CoSimulation ({fmi2CoSimulation})"
+                ));
+            }
+        };
         if let Some(uri) = &resources {
             if resource_directory(uri).is_none() {
                 log.log(
@@ -98,7 +109,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         }
         let sink: LogSink =
             Box::new(move |status, category, message| log.log(status, category, message));
-        let api = (model.new_instance)(&name, loggingOn != fmi2False, sink);
+        let api = (model.new_instance)(&name, interface, loggingOn != fmi2False, sink);
         Some(Box::new(Component { magic: LIVE, api }))
     }));
     match created {

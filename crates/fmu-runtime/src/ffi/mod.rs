@@ -1,4 +1,4 @@
-//! The exported FMI 2.0 Co-Simulation C API, and every `unsafe` block of an
+//! The exported FMI 2.0 C API (Co-Simulation and Model Exchange), and every `unsafe` block of an
 //! FMU built with fmu-runtime: it turns raw C arguments into Rust values
 //! (refusing NULL, misaligned or foreign pointers), catches every panic, and
 //! forwards to the instance (`fmu_runtime::instance`), which owns all of FMI's
@@ -45,6 +45,8 @@ mod fmu_states;
 mod derivatives;
 
 mod stepping;
+
+mod model_exchange;
 
 use super::MODELS;
 

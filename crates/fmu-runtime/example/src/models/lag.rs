@@ -1,5 +1,7 @@
-//! The lag's model: its hidden state is the output, advanced exactly per step.
-use fmu_runtime::model::{Events, Interface, Model, ModelInfo};
+//! The lag's model: its hidden state is the output. Co-Simulation advances it
+//! exactly per step; under Model Exchange the importer integrates it from its
+//! derivative.
+use fmu_runtime::model::{DiscreteUpdate, Events, Interface, Model, ModelInfo};
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 
 mod declaration {
@@ -28,14 +30,33 @@ impl Model for Lag {
         }
     }
 
-    fn calculate(&self, _vars: &Variables, _time: f64) -> Result<Calculated, String> {
-        Ok(Calculated { y: self.y })
+    fn calculate(&self, vars: &Variables, _time: f64) -> Result<Calculated, String> {
+        Ok(Calculated {
+            y: self.y,
+            der_y: (vars.u - self.y) / vars.time_constant,
+        })
     }
 
     fn do_step(&mut self, vars: &Variables, _t: f64, h: f64, _: &mut Events) -> Result<(), String> {
         // Exact for u held over the step.
         self.y = vars.u + (self.y - vars.u) * (-h / vars.time_constant).exp();
         Ok(())
+    }
+
+    // Model Exchange: the state is y, its derivative the calculated der(y).
+    fn set_continuous_states(&mut self, _vars: &Variables, states: &[f64]) -> Result<(), String> {
+        self.y = states[0];
+        Ok(())
+    }
+
+    fn update_discrete_states(
+        &mut self,
+        _vars: &Variables,
+        _time: f64,
+        _events: &mut Events,
+    ) -> Result<DiscreteUpdate, String> {
+        // No discrete state, so an event changes nothing.
+        Ok(DiscreteUpdate::default())
     }
 
     fn save(&self, out: &mut StateWriter) {

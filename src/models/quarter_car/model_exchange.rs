@@ -374,4 +374,28 @@ mod tests {
         let hi = seen.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         assert_eq!((c.a_s_min, c.a_s_max), (lo, hi));
     }
+
+    #[test]
+    fn a_saved_state_restores_the_mode_the_states_and_the_arming() {
+        let decelerating = Mode::Moving {
+            branch: Branch::Decelerating,
+            side: Side::Compression,
+        };
+        let before = [0.0, -0.2, 0.0233, -0.1999, 0.1, 0.0];
+        let after = [0.0, -0.2, 0.0233, -0.2001, 0.1, 0.0];
+        let (model, vars, _) = update_after_arming(1, decelerating, before, after);
+        let mut out = fmu_runtime::state::StateWriter::new("guid");
+        model.save(&mut out);
+        let bytes = out.finish();
+        let mut restored = QuarterCarModel::new(Interface::ModelExchange);
+        let mut input = fmu_runtime::state::StateReader::new(&bytes, "guid").unwrap();
+        restored.restore(&mut input).unwrap();
+        assert_eq!(restored.state, model.state);
+        assert_eq!(restored.armed, model.armed);
+        assert_eq!(restored.energy, model.energy);
+        assert_eq!(
+            restored.calculate(&vars, 0.2).unwrap(),
+            model.calculate(&vars, 0.2).unwrap()
+        );
+    }
 }

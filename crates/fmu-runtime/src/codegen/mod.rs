@@ -9,6 +9,7 @@
 pub mod declaration;
 mod registry;
 mod rust;
+mod state_checks;
 #[cfg(test)]
 mod tests;
 pub mod xml;

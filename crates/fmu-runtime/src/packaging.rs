@@ -1,6 +1,6 @@
 //! Writes an `.fmu`: a zip with modelDescription.xml, one shared library per
-//! platform under `binaries/<platform>/<modelIdentifier>.<extension>` and
-//! `documentation/index.html`.
+//! platform under `binaries/<platform>/<modelIdentifier>.<extension>`,
+//! `documentation/index.html` and any files that page shows beside it.
 
 use crate::model::ModelInfo;
 use std::fs::File;
@@ -65,12 +65,44 @@ pub fn write_fmu_for_platforms(
     binaries: &[(Platform, &Path)],
     out: &Path,
 ) -> std::io::Result<()> {
+    write_fmu_with_documentation(info, binaries, &[], out)
+}
+
+/// A file of `documentation/` besides index.html (a figure the page shows):
+/// its name there and its content.
+pub type DocumentationFile<'a> = (&'a str, &'a [u8]);
+
+fn invalid(message: String) -> std::io::Error {
+    std::io::Error::new(std::io::ErrorKind::InvalidInput, message)
+}
+
+/// As `write_fmu_for_platforms`, with `documentation` written into
+/// `documentation/` beside index.html. Each name is a plain file name (no
+/// folder, not `index.html`), and no name comes twice.
+pub fn write_fmu_with_documentation(
+    info: &ModelInfo,
+    binaries: &[(Platform, &Path)],
+    documentation: &[DocumentationFile],
+    out: &Path,
+) -> std::io::Result<()> {
     for (i, (platform, _)) in binaries.iter().enumerate() {
         if binaries[..i].iter().any(|(p, _)| p == platform) {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                format!("two binaries for {}", platform.folder()),
-            ));
+            return Err(invalid(format!("two binaries for {}", platform.folder())));
+        }
+    }
+    for (i, (name, _)) in documentation.iter().enumerate() {
+        let plain = !name.is_empty()
+            && !name.contains(['/', '\\'])
+            && *name != "."
+            && *name != ".."
+            && *name != "index.html";
+        if !plain {
+            return Err(invalid(format!(
+                "documentation file {name:?}: not a plain file name beside index.html"
+            )));
+        }
+        if documentation[..i].iter().any(|(n, _)| n == name) {
+            return Err(invalid(format!("two documentation files {name:?}")));
         }
     }
     if let Some(dir) = out.parent() {
@@ -94,6 +126,10 @@ pub fn write_fmu_for_platforms(
         }
         zip.start_file("documentation/index.html", options)?;
         zip.write_all(info.documentation_html.as_bytes())?;
+        for (name, content) in documentation {
+            zip.start_file(format!("documentation/{name}"), options)?;
+            zip.write_all(content)?;
+        }
         zip.finish()?;
     }
     std::fs::rename(tmp, out)
@@ -174,6 +210,40 @@ mod tests {
 
         let twice = [binaries[1], binaries[1]];
         assert!(write_fmu_for_platforms(&info(), &twice, &fmu).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn documentation_files_beside_index_html() {
+        let dir = std::env::temp_dir().join(format!("packaging-doc-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let library = dir.join("lib.so");
+        std::fs::write(&library, "so").unwrap();
+        let binaries = [(Platform::Linux64, library.as_path())];
+        let fmu = dir.join("Lag.fmu");
+        let figures: [DocumentationFile; 2] = [("a.svg", b"<svg/>"), ("b.png", b"png")];
+        write_fmu_with_documentation(&info(), &binaries, &figures, &fmu).unwrap();
+        let found = entries(&fmu);
+        let names: Vec<&str> = found.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "modelDescription.xml",
+                "binaries/linux64/Lag.so",
+                "documentation/index.html",
+                "documentation/a.svg",
+                "documentation/b.png"
+            ]
+        );
+        assert_eq!(found[3].1, b"<svg/>");
+
+        for bad in ["", "index.html", "../a.svg", "sub/a.svg", "a\\b.svg", ".."] {
+            let files: [DocumentationFile; 1] = [(bad, b"x")];
+            let error = write_fmu_with_documentation(&info(), &binaries, &files, &fmu);
+            assert!(error.is_err(), "{bad:?} was accepted");
+        }
+        let twice: [DocumentationFile; 2] = [("a.svg", b"1"), ("a.svg", b"2")];
+        assert!(write_fmu_with_documentation(&info(), &binaries, &twice, &fmu).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

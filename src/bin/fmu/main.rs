@@ -3,6 +3,7 @@
 //! packaged FMUs (CSV and SVG in the folder it prints).
 
 mod demo;
+mod documentation;
 mod histories;
 mod importer;
 mod measure;
@@ -52,9 +53,24 @@ fn package_all(out: &Path, host_only: bool) -> Result<Vec<PathBuf>, String> {
     let mut written = Vec::new();
     for model in MODELS {
         let path = out.join(format!("{}.fmu", model.info.model_identifier));
-        println!("packaging {} ({}) ...", path.display(), folders.join(", "));
-        fmu_runtime::packaging::write_fmu_for_platforms(&model.info, &libraries, &path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let figures = documentation::files(model.info.documentation_html)?;
+        let figures: Vec<_> = figures
+            .iter()
+            .map(|(name, content)| (name.as_str(), content.as_slice()))
+            .collect();
+        println!(
+            "packaging {} ({}; documentation with {} figures) ...",
+            path.display(),
+            folders.join(", "),
+            figures.len()
+        );
+        fmu_runtime::packaging::write_fmu_with_documentation(
+            &model.info,
+            &libraries,
+            &figures,
+            &path,
+        )
+        .map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path);
     }
     for skipped in &binaries.skipped {

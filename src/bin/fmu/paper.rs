@@ -15,10 +15,21 @@ use crate::run::unpack;
 use crate::summary::{self, console, format::conditions};
 use crate::{histories, transmissibility as tr};
 use damper_loops::{AMPLITUDE, FIG3A_CURRENTS, FIG3A_FREQUENCY, FIG3B_CURRENT, FIG3B_FREQUENCIES};
-use loop_figures::FIG3A_SVG;
 use std::path::Path;
 use std::time::Instant;
-use sweep_figure::FIG9_SVG;
+
+/// The figures kept in docs/figures/ (committed; the results folder is not):
+/// the README shows Fig. 3a and Fig. 9, and `cargo fmu` packages the ones
+/// each FMU's documentation names (documentation.rs).
+pub const DOCS_FIGURES: [&str; 4] = [
+    loop_figures::FIG3A_SVG,
+    loop_figures::FIG3B_SVG,
+    history_figures::FIG8_SVG,
+    sweep_figure::FIG9_SVG,
+];
+
+/// Where the committed figures are, from the repository root.
+pub const DOCS_FIGURES_DIR: &str = "docs/figures";
 
 /// The default of `cargo fmu paper --results`.
 pub const DEFAULT_RESULTS: &str = "results";
@@ -100,21 +111,20 @@ fn quarter_car(fmu_dir: &Path, results: &Path, started: Instant) -> Result<(), S
     Ok(())
 }
 
-/// The README shows Fig. 3a and Fig. 9 from docs/figures/ (committed; the
-/// results folder is not). Copied only when the results go to the default
-/// folder, so that a run into a scratch folder leaves the docs alone.
+/// Copies `DOCS_FIGURES` to docs/figures/, only when the results go to the
+/// default folder, so that a run into a scratch folder leaves the docs alone.
 fn copy_to_docs(results: &Path) -> Result<(), String> {
     if results != Path::new(DEFAULT_RESULTS) {
         println!(
-            "results are not in the default folder: docs/figures/ left unchanged (copy {} and {} there to update it)",
-            results.join(FIG3A_SVG).display(),
-            results.join(FIG9_SVG).display()
+            "results are not in the default folder: {DOCS_FIGURES_DIR}/ left unchanged (copy {} from {} there to update it)",
+            DOCS_FIGURES.join(", "),
+            results.display()
         );
         return Ok(());
     }
-    let docs = Path::new("docs/figures");
+    let docs = Path::new(DOCS_FIGURES_DIR);
     std::fs::create_dir_all(docs).map_err(|e| format!("{}: {e}", docs.display()))?;
-    for name in [FIG3A_SVG, FIG9_SVG] {
+    for name in DOCS_FIGURES {
         std::fs::copy(results.join(name), docs.join(name))
             .map_err(|e| format!("{}: {e}", docs.join(name).display()))?;
         println!("copied {} to {}", name, docs.display());

@@ -1,9 +1,10 @@
 //! Multi-panel line charts with plotters' SVG backend, in the style of the
 //! Fig. 3 plots (white background, 2 px lines, boxed legend), with lighter
 //! grid lines and a colour-blind-safer palette for the denser figures.
+//! Every figure is drawn on a canvas `SCALE` times its size (`write_svg`).
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -98,6 +99,51 @@ pub fn stairs(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     out
 }
 
+/// plotters' SVG backend writes whole-pixel coordinates, which turns a
+/// smooth curve into a staircase. So a figure of `size` is drawn on a canvas
+/// `SCALE` times larger (every length in it goes through `px`) and its
+/// `width` and `height` are set back to `size`: the viewBox keeps the drawn
+/// coordinates, which the viewer then places to a quarter of a pixel.
+pub const SCALE: u32 = 4;
+
+/// A length of the figure (pixels at its shown size) on the drawn canvas.
+pub const fn px(length: u32) -> u32 {
+    length * SCALE
+}
+
+/// A font of `size` pixels at the figure's shown size.
+pub fn font(size: u32) -> (&'static str, u32) {
+    ("sans-serif", px(size))
+}
+
+pub type Canvas<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// Draws a figure of `size` (shown pixels) with `draw` on the larger canvas
+/// and writes it to `path` at its shown size.
+pub fn write_svg(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&Canvas) -> Result<(), String>,
+) -> Result<(), String> {
+    let canvas = (px(size.0), px(size.1));
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, canvas).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let drawn = format!("<svg width=\"{}\" height=\"{}\" ", canvas.0, canvas.1);
+    let shown = format!("<svg width=\"{}\" height=\"{}\" ", size.0, size.1);
+    let body = text.strip_prefix(&drawn).ok_or_else(|| {
+        format!(
+            "{}: the SVG backend wrote an unexpected header",
+            path.display()
+        )
+    })?;
+    std::fs::write(path, shown + body).map_err(|e| format!("{}: {e}", path.display()))
+}
+
 /// Writes the panels in a grid of `rows` x `cols` into one SVG.
 pub fn plot(
     path: &Path,
@@ -106,16 +152,66 @@ pub fn plot(
     (rows, cols): (usize, usize),
     size: (u32, u32),
 ) -> Result<(), String> {
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| e.to_string())?;
-    let areas = root.split_evenly((rows, cols));
-    for (panel, area) in panels.iter().zip(&areas) {
-        draw_panel(area, panel)?;
-    }
-    root.present().map_err(|e| e.to_string())
+    write_svg(path, size, |root| {
+        let root = root.titled(title, font(22)).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((rows, cols));
+        for (panel, area) in panels.iter().zip(&areas) {
+            draw_panel(area, panel)?;
+        }
+        Ok(())
+    })
+}
+
+/// The axes and grid of every chart: light grid lines, labels and ticks at
+/// the figure's shown size.
+pub fn configure_mesh<X, Y>(
+    chart: &mut ChartContext<SVGBackend, Cartesian2d<X, Y>>,
+    x_desc: &str,
+    y_desc: &str,
+    grid: (RGBColor, RGBColor),
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .bold_line_style(grid.0.stroke_width(px(1)))
+        .light_line_style(grid.1.stroke_width(px(1)))
+        .axis_style(BLACK.stroke_width(px(1)))
+        .set_all_tick_mark_size(px(5))
+        .label_style(font(12))
+        .axis_desc_style(font(12))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// The boxed legend of every chart.
+pub fn draw_legend<'a, X, Y>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>,
+    position: SeriesLabelPosition,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .margin(px(10))
+        .legend_area_size(px(30))
+        .label_font(font(12))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK.stroke_width(px(1)))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// A legend entry: a short line in the series' style.
+pub fn legend_line(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + px(20) as i32, y)], style)
 }
 
 fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
@@ -168,7 +264,7 @@ fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     (bold, light)
 }
 
-fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<(), String> {
+fn draw_panel(area: &Canvas, panel: &Panel) -> Result<(), String> {
     let ((x_lo, x_hi), (y_lo, y_hi)) = bounds(panel);
     let log = |lo: f64, hi: f64| {
         let (bold, light) = log_ticks(lo, hi);
@@ -185,12 +281,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<()
     }
 }
 
-fn draw_in<X, Y>(
-    area: &DrawingArea<SVGBackend, Shift>,
-    panel: &Panel,
-    x: X,
-    y: Y,
-) -> Result<(), String>
+fn draw_in<X, Y>(area: &Canvas, panel: &Panel, x: X, y: Y) -> Result<(), String>
 where
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,
@@ -198,20 +289,18 @@ where
     Y::CoordDescType: ValueFormatter<f64>,
 {
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.caption, ("sans-serif", 17))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
+        .caption(&panel.caption, font(17))
+        .margin(px(10))
+        .x_label_area_size(px(40))
+        .y_label_area_size(px(60))
         .build_cartesian_2d(x, y)
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .bold_line_style(RGBColor(200, 200, 200))
-        .light_line_style(RGBColor(238, 238, 238))
-        .x_desc(panel.x_desc.as_str())
-        .y_desc(panel.y_desc.as_str())
-        .draw()
-        .map_err(|e| e.to_string())?;
+    configure_mesh(
+        &mut chart,
+        &panel.x_desc,
+        &panel.y_desc,
+        (RGBColor(200, 200, 200), RGBColor(238, 238, 238)),
+    )?;
     let finite = |s: &Series| -> Vec<(f64, f64)> {
         s.points
             .iter()
@@ -221,19 +310,21 @@ where
     };
     for s in &panel.series {
         let color = s.color.mix(s.opacity);
-        let style = color.stroke_width(s.width);
+        let style = color.stroke_width(px(s.width));
         let points = finite(s);
         let drawn = chart
             .draw_series(LineSeries::new(points.iter().copied(), style))
             .map_err(|e| e.to_string())?;
         if let Some(label) = &s.label {
-            drawn
-                .label(label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            drawn.label(label.clone()).legend(legend_line(style));
         }
         if s.dots {
             chart
-                .draw_series(points.iter().map(|p| Circle::new(*p, 2, color.filled())))
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|p| Circle::new(*p, px(2), color.filled())),
+                )
                 .map_err(|e| e.to_string())?;
         }
     }
@@ -243,17 +334,11 @@ where
                 .crosses
                 .iter()
                 .filter(|(x, y, _)| x.is_finite() && y.is_finite())
-                .map(|(x, y, c)| Cross::new((*x, *y), 5, c.stroke_width(2))),
+                .map(|(x, y, c)| Cross::new((*x, *y), px(5), c.stroke_width(px(2)))),
         )
         .map_err(|e| e.to_string())?;
     if panel.series.iter().any(|s| s.label.is_some()) {
-        chart
-            .configure_series_labels()
-            .position(panel.legend.clone())
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut chart, panel.legend.clone())?;
     }
     Ok(())
 }

@@ -12,6 +12,10 @@ use plotters::prelude::SeriesLabelPosition;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The Fig. 8 plot (a skyhook run's acceleration and current), which
+/// QuarterCar's documentation shows.
+pub const FIG8_SVG: &str = "fig8_gain.svg";
+
 fn points(rows: &[Sample], value: fn(&Sample) -> f64) -> Vec<(f64, f64)> {
     rows.iter().map(|r| (r.t, value(r))).collect()
 }
@@ -267,7 +271,7 @@ pub fn write_figures(results: &Path, histories: &[History]) -> Result<(), String
         .series
         .push(Series::line(k(HYSTERETIC), points(hyst, |r| r.i), color(1)));
     plot(
-        &results.join("fig8_gain.svg"),
+        &results.join(FIG8_SVG),
         &format!("Fig. 8: influence of the skyhook gain ({conditions}, {hysteretic})"),
         &[acc, current],
         (2, 1),

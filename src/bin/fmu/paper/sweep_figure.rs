@@ -12,7 +12,7 @@ use plotters::prelude::{BLACK, SeriesLabelPosition};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The Fig. 9 plot, which the README shows.
+/// The Fig. 9 plot, which the README and QuarterCar's documentation show.
 pub const FIG9_SVG: &str = "fig9_transmissibility.svg";
 
 /// The CSV and the plot.

@@ -43,6 +43,7 @@ RUST_FMI_RUN="$(tests/importers/rust_fmi/run.sh)"
 export RUST_FMI_RUN
 
 step "fmpy tests"
+tests/python/install_browser.sh  # chromium: test_documentation_pages.py renders each FMU's documentation
 .venv/bin/python -m pytest tests/python -q
 
 step "platforms: every .fmu's three binaries checked, win64 run under wine against linux64 (tests/platforms)"

@@ -60,6 +60,16 @@ mod tests {
     }
 
     #[test]
+    fn a_picture_the_paper_does_not_draw_is_refused() {
+        let error =
+            files(r#"<img src="fig3a_force_velocity.svg"><img src="photo.svg">"#).unwrap_err();
+        assert!(
+            error.contains("photo.svg") && error.contains("does not draw"),
+            "{error}"
+        );
+    }
+
+    #[test]
     fn each_fmu_shows_its_figures() {
         let shown = |id: &str| {
             let model = MODELS

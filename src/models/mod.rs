@@ -7,6 +7,7 @@
 include!(concat!(env!("OUT_DIR"), "/models.rs"));
 
 pub mod fitted_range;
+pub mod switch_rule;
 
 /// The registered model whose GUID is `guid`.
 pub fn find(guid: &str) -> Option<&'static fmu_runtime::Registered> {

@@ -12,6 +12,7 @@ use super::{Calculated, MrDamper, Variables, WATCHED, parameters};
 use crate::physics::mr_damper::{Branch, DamperForceValues, damper_force_values};
 use crate::physics::peak_velocity::{PeakVelocityFilter, instantaneous_peak_velocity};
 use fmu_runtime::model::{DiscreteUpdate, Events};
+use crate::models::switch_rule::fires;
 
 /// Nominal magnitudes of the states: stroke (m), v_m (m/s), its rate (m/s2).
 const NOMINALS: [f64; 3] = [0.01, 0.1, 1.0];
@@ -133,8 +134,8 @@ impl MrDamper {
         }
     }
 
-    /// Switches the branch where its armed indicator is no longer positive,
-    /// then arms it if positive.
+    /// Switches the branch where its indicator calls for it (`fires`), then
+    /// arms it if positive.
     pub(super) fn event_update(
         &mut self,
         vars: &Variables,
@@ -142,7 +143,7 @@ impl MrDamper {
         events: &mut Events,
     ) -> DiscreteUpdate {
         let mut s = self.exchange(vars);
-        if s.armed && indicator(s.branch, vars.a_in) <= 0.0 {
+        if fires(s.armed, indicator(s.branch, vars.a_in)) {
             s.branch = flipped(s.branch);
             events.record(|| {
                 format!(
@@ -156,12 +157,20 @@ impl MrDamper {
         DiscreteUpdate::default()
     }
 
-    /// The fitted range checked at each of the importer's completed steps.
-    pub(super) fn integrator_step(&mut self, vars: &Variables, time: f64, events: &mut Events) {
+    /// The fitted range checked at each of the importer's completed steps;
+    /// returns whether the branch's indicator is negative there, a switch the
+    /// importer did not see as a sign change, so event mode is needed.
+    pub(super) fn integrator_step(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> bool {
         let s = self.exchange(vars);
         let f = self.exchange_force(vars, &s).force;
         let values = [vars.v, vars.i, s.filter.value, f];
         self.excursions.check(time, &WATCHED, values, events);
+        indicator(s.branch, vars.a_in) < 0.0
     }
 }
 
@@ -246,14 +255,19 @@ mod tests {
         vars.a_in = 0.0;
         damper.update_discrete_states(&vars, 0.2, &mut events).unwrap();
         assert_eq!(damper.calculate(&vars, 0.2).unwrap().branch, 1);
+        damper.update_discrete_states(&vars, 0.25, &mut events).unwrap();
+        assert_eq!(damper.calculate(&vars, 0.25).unwrap().branch, 1, "not armed at 0");
+        // A negative indicator switches whether armed or not: the acceleration
+        // left zero against the branch, which an importer that started at the
+        // zero does not see as a sign change.
         vars.a_in = -0.5;
+        assert!(damper.completed_integrator_step(&vars, 0.3, &mut events).unwrap());
         damper.update_discrete_states(&vars, 0.3, &mut events).unwrap();
-        assert_eq!(damper.calculate(&vars, 0.3).unwrap().branch, 1, "not armed at 0");
+        assert_eq!(damper.calculate(&vars, 0.3).unwrap().branch, -1);
+        assert!(!damper.completed_integrator_step(&vars, 0.35, &mut events).unwrap());
         vars.a_in = 0.5;
         damper.update_discrete_states(&vars, 0.4, &mut events).unwrap();
-        vars.a_in = -0.5;
-        damper.update_discrete_states(&vars, 0.5, &mut events).unwrap();
-        assert_eq!(damper.calculate(&vars, 0.5).unwrap().branch, -1, "armed at 0.5");
+        assert_eq!(damper.calculate(&vars, 0.4).unwrap().branch, 1);
     }
 
     #[test]

@@ -298,8 +298,7 @@ impl Model for QuarterCarModel {
         time: f64,
         events: &mut Events,
     ) -> Result<bool, String> {
-        self.integrator_step(vars, time, events);
-        Ok(false)
+        Ok(self.integrator_step(vars, time, events))
     }
 
     fn save(&self, out: &mut StateWriter) {

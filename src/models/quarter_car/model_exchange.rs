@@ -10,10 +10,15 @@ use super::energy::powers;
 use super::{NOMINAL, QuarterCarModel, Variables, WATCHED};
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
 use crate::solver::{MAX_EVENTS, System};
+use crate::models::switch_rule::fires;
 use fmu_runtime::model::{DiscreteUpdate, Events};
 
 /// Continuous states: the car's six, then the three energy integrals.
 pub(super) const EXCHANGE_STATES: usize = STATES + 3;
+
+/// Switches at one instant beyond this are taken as switching that does not
+/// settle (the Co-Simulation solver's bound too).
+const MAX_SWITCHES_AT_ONCE: u32 = 64;
 
 /// Nominal magnitude of the energy integrals, J.
 const NOMINAL_ENERGY: f64 = 1.0;
@@ -99,8 +104,8 @@ impl QuarterCarModel {
         Ok(())
     }
 
-    /// Applies every armed switch whose function is no longer positive at
-    /// `(time, y)`, in the order of their indices, one after the other as the
+    /// Applies every switch whose function calls for it at `(time, y)`
+    /// (`fires`: negative, or zero once armed), in the order of their indices, one after the other as the
     /// Co-Simulation solver does at an event: each in the mode the one before
     /// left; a switch that kept its index keeps its arming. Then arms the
     /// final mode's positive functions.
@@ -113,11 +118,16 @@ impl QuarterCarModel {
         let (mut y, mut mode) = self.current(vars);
         let q = self.car(vars, time);
         let y_before = y;
-        loop {
+        for switches in 0.. {
             let (g, n) = Self::switch_functions(&q, &mode, time, &y);
-            let Some(fired) = (0..n).find(|&i| self.armed[i] && g[i] <= 0.0) else {
+            let Some(fired) = (0..n).find(|&i| fires(self.armed[i], g[i])) else {
                 break;
             };
+            if switches == MAX_SWITCHES_AT_ONCE {
+                return Err(format!(
+                    "more than {MAX_SWITCHES_AT_ONCE} switches at t = {time} s (the switching does not settle)"
+                ));
+            }
             // Both sides of each switch, as the solver's observer sees them.
             self.widen_extremes(q.evaluate(&mode, time, &y).sprung_acceleration);
             let before = mode;
@@ -142,15 +152,25 @@ impl QuarterCarModel {
 
     /// The importer accepted a step to `time`: one more internal step, the
     /// extremes widened to the point, and the fitted range checked there.
-    pub(super) fn integrator_step(&mut self, vars: &Variables, time: f64, events: &mut Events) {
+    /// Returns whether a switch function is negative there, a switch the
+    /// importer did not see as a sign change (one that left a zero), so
+    /// event mode is needed.
+    pub(super) fn integrator_step(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> bool {
         let (y, mode) = self.current(vars);
         let q = self.car(vars, time);
+        let (g, n) = Self::switch_functions(&q, &mode, time, &y);
         let e = q.evaluate(&mode, time, &y);
         self.integrator.statistics.steps += 1;
         self.widen_extremes(e.sprung_acceleration);
         let v_rel = y[index::V_U] - y[index::V_S];
         let values = [v_rel, e.current, y[index::PEAK_VELOCITY], e.damper_force];
         self.excursions.check(time, &WATCHED, values, events);
+        g[..n].iter().any(|&g| g < 0.0)
     }
 
     /// The rates of the energy integrals at a point with right-hand side `dydt`.
@@ -299,15 +319,25 @@ mod tests {
     }
 
     #[test]
-    fn a_switch_not_armed_does_not_fire() {
+    fn a_switch_at_a_zero_it_never_left_does_not_fire_but_a_negative_one_does() {
         // At rest v = 0 on the compression side: the skyhook switch is at
-        // zero, not positive, so (as the solver at its start) it is not armed.
+        // zero, not positive, so (as the solver at its start) it is not armed,
+        // and event mode at rest changes nothing, however often.
         let (mut model, vars) = exchange_car(1);
         let mut events = Events::new(false);
-        model.event_update(&vars, 0.0, &mut events).unwrap();
-        model.set_states(&vars, &states([0.0, 0.001, 0.0, 0.0, 0.1, 0.0], [0.0; 3])).unwrap();
-        model.event_update(&vars, 0.0, &mut events).unwrap();
+        for _ in 0..3 {
+            model.event_update(&vars, 0.0, &mut events).unwrap();
+        }
         assert_eq!(model.calculate(&vars, 0.0).unwrap().events, 0);
+        // v leaves zero into rebound (v_s > v_u) while the side is still
+        // compression: a root finder that started at the zero reports no sign
+        // change, so the completed step asks for event mode, and there the
+        // switch fires.
+        model.set_states(&vars, &states([0.0, 0.001, 0.0, 0.0, 0.1, 0.0], [0.0; 3])).unwrap();
+        assert!(model.completed_integrator_step(&vars, 0.0, &mut events).unwrap());
+        model.event_update(&vars, 0.0, &mut events).unwrap();
+        assert_eq!(model.calculate(&vars, 0.0).unwrap().events, 1);
+        assert!(!model.completed_integrator_step(&vars, 0.0, &mut events).unwrap());
     }
 
     #[test]

@@ -287,7 +287,7 @@ fn model_exchange_calls_on_a_co_simulation_instance_are_refused() {
                     spec.model,
                     &format!("{f} on a Co-Simulation instance in {state}"),
                     f,
-                    "",
+                    "a Model Exchange function, but this instance was instantiated for Co-Simulation",
                     setup,
                     act,
                 );

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Memory check of the release library (./test.sh runs it; docs/RELIABILITY.md
 # says what it covers). tests/c/memory_check.c drives both FMUs through the C
-# API: MEMORY_CYCLES instantiate/initialize/step/free life cycles and
-# MEMORY_STATES FMU-state get/serialize/deserialize/set/free cycles per FMU.
+# API: MEMORY_CYCLES instantiate/initialize/step/free life cycles,
+# MEMORY_STATES FMU-state get/serialize/deserialize/set/free cycles and
+# MEMORY_ME_CYCLES Model Exchange life cycles (a few hundred explicit Euler
+# steps with event iterations, an FMU-state round trip, fmi2Reset) per FMU.
 #
 # 1. valgrind (memcheck) on the release library as cargo fmu builds it:
 #    no invalid read or write, no use of uninitialised memory, no invalid or
@@ -20,6 +22,7 @@ cd "$(dirname "$0")/.."
 
 cycles=${MEMORY_CYCLES:-10000}
 states=${MEMORY_STATES:-2000}
+me_cycles=${MEMORY_ME_CYCLES:-40}
 out=target/memory-check
 mkdir -p "$out"
 
@@ -33,6 +36,11 @@ gen=$(dirname "$(ls -t target/release/build/mr-suspension-fmu-*/out/MRDamper.xml
 guid() { sed -n 's/.*<fmiModelDescription[^>]* guid="\([^"]*\)".*/\1/p' "$gen/$1.xml"; }
 damper=$(guid MRDamper)
 car=$(guid QuarterCar)
+# Model Exchange: the number of continuous states (the derivative= attributes)
+# and of event indicators of each model.
+states_of() { grep -o ' derivative="' "$gen/$1.xml" | wc -l; }
+indicators_of() { sed -n 's/.*<fmiModelDescription[^>]* numberOfEventIndicators="\([0-9]*\)".*/\1/p' "$gen/$1.xml"; }
+me_sizes="$(states_of MRDamper) $(indicators_of MRDamper) $(states_of QuarterCar) $(indicators_of QuarterCar)"
 for g in "$damper" "$car"; do
   grep -qF "$g" "$lib" || { echo "memory_check: $gen does not belong to $lib"; exit 1; }
 done
@@ -43,13 +51,13 @@ compile() { # output, extra flags..., library directory last
     -L "$dir" -lmr_suspension -Wl,-rpath,"$(realpath "$dir")" -Wl,--disable-new-dtags -lm
 }
 
-echo "memory_check: valgrind, $cycles life cycles and $states state cycles per FMU"
+echo "memory_check: valgrind, $cycles life cycles, $states state cycles and $me_cycles Model Exchange cycles per FMU"
 compile "$out/memory_check" "$(dirname "$lib")"
 log=$out/valgrind.log
 set +e
 env -u LD_LIBRARY_PATH valgrind --error-exitcode=99 --leak-check=full \
   --show-leak-kinds=definite,indirect,possible --errors-for-leak-kinds=definite,indirect \
-  --log-file="$log" "$out/memory_check" "$damper" "$car" "$cycles" "$states"
+  --log-file="$log" "$out/memory_check" "$damper" "$car" "$cycles" "$states" "$me_cycles" $me_sizes
 status=$?
 set -e
 grep -E "ERROR SUMMARY|definitely lost|indirectly lost|possibly lost|still reachable|in use at exit|All heap blocks" "$log" | sed 's/^==[0-9]*== */  valgrind: /'
@@ -67,7 +75,7 @@ echo "memory_check: gcc -fsanitize=address,undefined driver against the release 
 compile "$out/memory_check_asan" -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all \
   "$(dirname "$lib")"
 ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  env -u LD_LIBRARY_PATH "$out/memory_check_asan" "$damper" "$car" "$cycles" "$states"
+  env -u LD_LIBRARY_PATH "$out/memory_check_asan" "$damper" "$car" "$cycles" "$states" "$me_cycles" $me_sizes
 
 if [ "${MEMORY_RUST_ASAN:-1}" != 0 ] && rustup run nightly rustc --version >/dev/null 2>&1; then
   echo "memory_check: the library built with nightly -Zsanitizer=address"
@@ -76,7 +84,7 @@ if [ "${MEMORY_RUST_ASAN:-1}" != 0 ] && rustup run nightly rustc --version >/dev
   asan_dir=target/asan/x86_64-unknown-linux-gnu/release
   compile "$out/memory_check_rust_asan" -fsanitize=address -fno-omit-frame-pointer "$asan_dir"
   ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 \
-    env -u LD_LIBRARY_PATH "$out/memory_check_rust_asan" "$damper" "$car" "$cycles" "$states"
+    env -u LD_LIBRARY_PATH "$out/memory_check_rust_asan" "$damper" "$car" "$cycles" "$states" "$me_cycles" $me_sizes
 else
   echo "memory_check: no nightly toolchain (or MEMORY_RUST_ASAN=0): the Rust code was not built with AddressSanitizer"
 fi

@@ -13,10 +13,22 @@
  *    fmi2DeSerializeFMUstate (new and into an existing state), fmi2SetFMUstate,
  *    a step, a refused corrupt (truncated) state, fmi2FreeFMUstate; every 100th
  *    state is left for fmi2FreeInstance to free.
- * 3. Refused instantiations (wrong GUID, Model Exchange) and calls with a
- *    NULL instance.
+ * 3. `me_cycles` Model Exchange life cycles per FMU: fmi2Instantiate as
+ *    fmi2ModelExchange, parameters, initialization, the event iteration
+ *    (fmi2NewDiscreteStates until no more are needed), fmi2EnterContinuousTimeMode,
+ *    then explicit Euler steps as an importer makes them (inputs, states,
+ *    derivatives, fmi2SetTime, fmi2SetContinuousStates, event indicators,
+ *    fmi2CompletedIntegratorStep), an event iteration where an indicator
+ *    changes sign or the FMU asks for one; halfway an FMU state saved,
+ *    serialized, deserialized and set; every 5th cycle with debug logging,
+ *    every 7th a refused call (a wrong count of states) and fmi2Reset with a
+ *    second initialization; fmi2Terminate, fmi2FreeInstance. The events
+ *    handled are counted, and each FMU must have had some.
+ * 4. Refused instantiations (wrong GUID), Co-Simulation calls on a Model
+ *    Exchange instance and Model Exchange calls on a Co-Simulation one, and
+ *    calls with a NULL instance.
  *
- * Usage: memory_check <GUID of MRDamper> <GUID of QuarterCar> <cycles> <states>
+ * Usage: memory_check <GUID of MRDamper> <GUID of QuarterCar> <cycles> <states> <me_cycles>
  * Prints "memory_check: ok ..." and exits 0 if every status was as expected.
  */
 #include <stdarg.h>
@@ -24,6 +36,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <math.h>
 
 #include "fmu_runtime_fmi2.h"
 
@@ -66,6 +79,14 @@ struct model {
     fmi2ValueReference outputs[4];
     fmi2ValueReference parameter;
     fmi2Real parameter_value;
+    /* Model Exchange: the inputs and how they are driven, the numbers of
+       states and event indicators, the Euler step size and steps per cycle. */
+    fmi2ValueReference me_inputs[3];
+    size_t n_me_inputs;
+    void (*drive)(double t, fmi2Real u[3]);
+    size_t nx, nz;
+    double h;
+    int steps;
 };
 
 static fmi2Component instantiate(const struct model *m, fmi2Boolean logging) {
@@ -185,35 +206,212 @@ static void refusals(const struct model *m) {
     fmi2Component c = fmi2Instantiate(m->name, fmi2CoSimulation, "{not-a-guid}", NULL, &callbacks, fmi2False,
                                       fmi2False);
     if (c != NULL) failures++;
-    c = fmi2Instantiate(m->name, fmi2ModelExchange, m->guid, NULL, &callbacks, fmi2False, fmi2False);
+    c = fmi2Instantiate(m->name, fmi2ModelExchange, "{not-a-guid}", NULL, &callbacks, fmi2False, fmi2False);
     if (c != NULL) failures++;
     expect(fmi2DoStep(NULL, 0.0, 1e-3, fmi2False), fmi2Error, "fmi2DoStep(NULL)", 0);
+    expect(fmi2SetTime(NULL, 0.0), fmi2Error, "fmi2SetTime(NULL)", 0);
+    fmi2EventInfo info;
+    expect(fmi2NewDiscreteStates(NULL, &info), fmi2Error, "fmi2NewDiscreteStates(NULL)", 0);
     fmi2FreeInstance(NULL);
     calls += 3;
+    /* A Co-Simulation call on a Model Exchange instance, and the reverse. */
+    c = fmi2Instantiate(m->name, fmi2ModelExchange, m->guid, NULL, &callbacks, fmi2False, fmi2False);
+    calls++;
+    if (c == NULL) {
+        failures++;
+        return;
+    }
+    expect(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK, "fmi2SetupExperiment(ME)", 0);
+    expect(fmi2DoStep(c, 0.0, 1e-3, fmi2False), fmi2Error, "fmi2DoStep(ME)", 0);
+    fmi2FreeInstance(c);
+    c = instantiate(m, fmi2False);
+    if (c == NULL) {
+        failures++;
+        return;
+    }
+    expect(fmi2SetTime(c, 0.0), fmi2Error, "fmi2SetTime(CS)", 0);
+    expect(fmi2EnterEventMode(c), fmi2Error, "fmi2EnterEventMode(CS in Error)", 0);
+    fmi2FreeInstance(c);
+    calls += 2;
+}
+
+/* ---- Model Exchange ---- */
+
+static long events = 0;
+
+static void me_inputs(const struct model *m, fmi2Component c, double t, long k) {
+    fmi2Real u[3];
+    m->drive(t, u);
+    expect(fmi2SetReal(c, m->me_inputs, m->n_me_inputs, u), fmi2OK, "fmi2SetReal(ME inputs)", k);
+}
+
+static void me_initialize(const struct model *m, fmi2Component c, long k) {
+    fmi2Real p = m->parameter_value;
+    expect(fmi2SetReal(c, &m->parameter, 1, &p), fmi2OK, "fmi2SetReal(parameter)", k);
+    expect(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK, "fmi2SetupExperiment", k);
+    expect(fmi2EnterInitializationMode(c), fmi2OK, "fmi2EnterInitializationMode", k);
+    me_inputs(m, c, 0.0, k);
+    expect(fmi2ExitInitializationMode(c), fmi2OK, "fmi2ExitInitializationMode", k);
+}
+
+/* fmi2NewDiscreteStates until no more are needed, then continuous-time mode. */
+static void event_iteration(fmi2Component c, long k) {
+    fmi2EventInfo info;
+    int n = 0;
+    do {
+        expect(fmi2NewDiscreteStates(c, &info), fmi2OK, "fmi2NewDiscreteStates", k);
+    } while (info.newDiscreteStatesNeeded && ++n < 20);
+    if (info.newDiscreteStatesNeeded) expect(fmi2Error, fmi2OK, "the event iteration ends", k);
+    expect(fmi2EnterContinuousTimeMode(c), fmi2OK, "fmi2EnterContinuousTimeMode", k);
+}
+
+enum { MAX_STATES = 16, MAX_INDICATORS = 8 };
+
+/* `steps` explicit Euler steps of m->h from t; returns the end time. */
+static double euler(const struct model *m, fmi2Component c, double t, int steps, long k) {
+    size_t nx = m->nx, nz = m->nz;
+    fmi2Real x[MAX_STATES], dx[MAX_STATES], z[MAX_INDICATORS], z_before[MAX_INDICATORS], y[4];
+    expect(fmi2GetEventIndicators(c, z_before, nz), fmi2OK, "fmi2GetEventIndicators", k);
+    for (int s = 0; s < steps; s++) {
+        me_inputs(m, c, t, k);
+        expect(fmi2GetContinuousStates(c, x, nx), fmi2OK, "fmi2GetContinuousStates", k);
+        expect(fmi2GetDerivatives(c, dx, nx), fmi2OK, "fmi2GetDerivatives", k);
+        for (size_t i = 0; i < nx; i++) x[i] += m->h * dx[i];
+        t += m->h;
+        expect(fmi2SetTime(c, t), fmi2OK, "fmi2SetTime", k);
+        expect(fmi2SetContinuousStates(c, x, nx), fmi2OK, "fmi2SetContinuousStates", k);
+        expect(fmi2GetEventIndicators(c, z, nz), fmi2OK, "fmi2GetEventIndicators", k);
+        fmi2Boolean enter = fmi2False, terminate = fmi2False;
+        expect(fmi2CompletedIntegratorStep(c, fmi2True, &enter, &terminate), fmi2OK, "fmi2CompletedIntegratorStep",
+               k);
+        int crossed = 0;
+        for (size_t i = 0; i < nz; i++) crossed |= (z[i] > 0.0) != (z_before[i] > 0.0);
+        if (crossed || enter) {
+            events++;
+            expect(fmi2EnterEventMode(c), fmi2OK, "fmi2EnterEventMode", k);
+            event_iteration(c, k);
+            expect(fmi2GetEventIndicators(c, z, nz), fmi2OK, "fmi2GetEventIndicators", k);
+        }
+        memcpy(z_before, z, nz * sizeof z[0]);
+        if (s % 50 == 0) {
+            expect(fmi2GetReal(c, m->outputs, 4, y), fmi2OK, "fmi2GetReal", k);
+            expect(fmi2GetNominalsOfContinuousStates(c, dx, nx), fmi2OK, "fmi2GetNominalsOfContinuousStates", k);
+        }
+    }
+    return t;
+}
+
+/* Saves, serializes, deserializes and sets an FMU state of a running instance. */
+static void me_state_round_trip(fmi2Component c, long k) {
+    fmi2FMUstate s = NULL, copy = NULL;
+    expect(fmi2GetFMUstate(c, &s), fmi2OK, "fmi2GetFMUstate(ME)", k);
+    size_t size = 0;
+    expect(fmi2SerializedFMUstateSize(c, s, &size), fmi2OK, "fmi2SerializedFMUstateSize(ME)", k);
+    fmi2Byte *bytes = malloc(size);
+    expect(fmi2SerializeFMUstate(c, s, bytes, size), fmi2OK, "fmi2SerializeFMUstate(ME)", k);
+    expect(fmi2DeSerializeFMUstate(c, bytes, size, &copy), fmi2OK, "fmi2DeSerializeFMUstate(ME)", k);
+    expect(fmi2SetFMUstate(c, copy), fmi2OK, "fmi2SetFMUstate(ME)", k);
+    free(bytes);
+    expect(fmi2FreeFMUstate(c, &copy), fmi2OK, "fmi2FreeFMUstate(ME)", k);
+    if (k % 11 == 0) return; /* s is freed by fmi2FreeInstance */
+    expect(fmi2FreeFMUstate(c, &s), fmi2OK, "fmi2FreeFMUstate(ME)", k);
+}
+
+static void me_life_cycles(const struct model *m, long cycles) {
+    for (long k = 0; k < cycles; k++) {
+        calls++;
+        fmi2Component c = fmi2Instantiate(m->name, fmi2ModelExchange, m->guid, "file:///tmp/resources", &callbacks,
+                                          fmi2False, k % 5 == 0);
+        if (c == NULL) {
+            fprintf(stderr, "memory_check: %s: fmi2Instantiate(fmi2ModelExchange) failed\n", m->name);
+            failures++;
+            return;
+        }
+        if (k % 5 == 0) {
+            fmi2String all[] = {"logAll"};
+            expect(fmi2SetDebugLogging(c, fmi2True, 1, all), fmi2OK, "fmi2SetDebugLogging", k);
+        }
+        me_initialize(m, c, k);
+        event_iteration(c, k);
+        double t = euler(m, c, 0.0, m->steps / 2, k);
+        me_state_round_trip(c, k);
+        t = euler(m, c, t, m->steps - m->steps / 2, k);
+        if (k % 7 == 0) {
+            fmi2Real x[MAX_STATES + 1] = {0};
+            expect(fmi2SetContinuousStates(c, x, m->nx + 1), fmi2Error, "fmi2SetContinuousStates(nx + 1)", k);
+            expect(fmi2GetDerivatives(c, x, m->nx), fmi2OK, "fmi2GetDerivatives in Error", k);
+            expect(fmi2Reset(c), fmi2OK, "fmi2Reset", k);
+            me_initialize(m, c, k);
+            event_iteration(c, k);
+            t = euler(m, c, 0.0, 10, k);
+        }
+        expect(fmi2Terminate(c), fmi2OK, "fmi2Terminate", k);
+        fmi2FreeInstance(c);
+        calls++;
+    }
+}
+
+/* The inputs of the Model Exchange runs: MRDamper's 6.25 mm / 5 Hz stroke at
+   1 A (v, i and the acceleration a_in), the quarter car's 1 cm / 1.2 Hz road. */
+static void damper_drive(double t, fmi2Real u[3]) {
+    double w = 2.0 * 3.141592653589793 * 5.0, a = 6.25e-3;
+    u[0] = a * w * cos(w * t);
+    u[1] = 1.0;
+    u[2] = -a * w * w * sin(w * t);
+}
+
+static void car_drive(double t, fmi2Real u[3]) {
+    double w = 2.0 * 3.141592653589793 * 1.2, a = 0.01;
+    u[0] = a * cos(w * t);
+    u[1] = -a * w * sin(w * t);
 }
 
 int main(int argc, char **argv) {
-    if (argc != 5) {
-        fprintf(stderr, "usage: %s <GUID of MRDamper> <GUID of QuarterCar> <cycles> <states>\n", argv[0]);
+    if (argc != 10) {
+        fprintf(stderr,
+                "usage: %s <GUID of MRDamper> <GUID of QuarterCar> <cycles> <states> <me_cycles> "
+                "<states of MRDamper> <indicators of MRDamper> <states of QuarterCar> <indicators of QuarterCar>\n",
+                argv[0]);
         return 2;
     }
-    long cycles = atol(argv[3]), states = atol(argv[4]);
+    long cycles = atol(argv[3]), states = atol(argv[4]), me_cycles = atol(argv[5]);
     /* Value references from modelDescription/<Model>.toml: inputs v, i and f, v_m,
-       x, a; inputs x_r, v_r and x_s, a_s, f, i. */
+       x, a; inputs x_r, v_r and x_s, a_s, f, i; Model Exchange inputs v, i, a_in
+       and x_r, v_r. The damper is not stiff: 1 ms Euler steps see the
+       hysteresis switch 3 times in 300 steps; the car's damper is (its
+       1e5 N.s/m near v = 0 on the 28.6 kg wheel), so its steps are 10 us. */
     struct model models[2] = {
-        {"damper", argv[1], {1, 2}, {3, 4, 5, 6}, 113, 0.09},
-        {"car", argv[2], {1, 2}, {3, 7, 9, 10}, 220, 0.02},
+        {"damper", argv[1], {1, 2}, {3, 4, 5, 6}, 113, 0.09, {1, 2, 10}, 3, damper_drive, 0, 0, 1e-3, 300},
+        {"car", argv[2], {1, 2}, {3, 7, 9, 10}, 220, 0.02, {1, 2}, 2, car_drive, 0, 0, 1e-5, 400},
     };
+    models[0].nx = (size_t)atol(argv[6]);
+    models[0].nz = (size_t)atol(argv[7]);
+    models[1].nx = (size_t)atol(argv[8]);
+    models[1].nz = (size_t)atol(argv[9]);
+    for (int i = 0; i < 2; i++) {
+        if (models[i].nx == 0 || models[i].nx > MAX_STATES || models[i].nz > MAX_INDICATORS) {
+            fprintf(stderr, "memory_check: %s: %zu states, %zu indicators\n", models[i].name, models[i].nx,
+                    models[i].nz);
+            return 2;
+        }
+    }
     for (int i = 0; i < 2; i++) {
         refusals(&models[i]);
         life_cycles(&models[i], cycles);
         state_cycles(&models[i], states);
+        long before = events;
+        me_life_cycles(&models[i], me_cycles);
+        if (me_cycles > 0 && events == before) {
+            fprintf(stderr, "memory_check: %s: no event in %ld Model Exchange cycles\n", models[i].name, me_cycles);
+            failures++;
+        }
     }
     if (failures) {
         fprintf(stderr, "memory_check: %d unexpected statuses\n", failures);
         return 1;
     }
-    printf("memory_check: ok, %ld life cycles and %ld state cycles per FMU, %ld calls, %ld log messages\n", cycles,
-           states, calls, messages);
+    printf("memory_check: ok, %ld life cycles, %ld state cycles and %ld Model Exchange cycles per FMU (%ld events), "
+           "%ld calls, %ld log messages\n",
+           cycles, states, me_cycles, events, calls, messages);
     return 0;
 }

@@ -183,9 +183,8 @@ impl Harness {
             Op::EnterEventMode => "fmi2EnterEventMode",
             Op::GetArray(which, _) => which.name(),
             Op::GetReal(..) | Op::GetInteger(..) | Op::GetBoolean(..) => "fmi2GetReal",
-            Op::SetReal(..) | Op::SetInteger(..) | Op::SetBoolean(..) | Op::Parameters(_) => {
-                "fmi2SetInteger"
-            }
+            Op::SetReal(..) => "fmi2SetReal",
+            Op::SetInteger(..) | Op::SetBoolean(..) | Op::Parameters(_) => "fmi2SetInteger",
             _ => return Ok(()),
         };
         for _ in 0..6 {
@@ -204,17 +203,12 @@ impl Harness {
                 }
                 InitializationMode if wants(Instantiated) => self.run(&Op::Reset)?,
                 InitializationMode => self.run(&Op::Exit)?,
+                ContinuousTimeMode if wants(EventMode) => self.run(&Op::EnterEventMode)?,
                 EventMode if wants(ContinuousTimeMode) => {
                     self.run(&Op::NewDiscreteStates(false))?;
                     self.run(&Op::EnterContinuousTimeMode)?;
                 }
-                EventMode | ContinuousTimeMode
-                    if wants(Instantiated) || wants(InitializationMode) =>
-                {
-                    self.run(&Op::Reset)?
-                }
-                ContinuousTimeMode => self.run(&Op::EnterEventMode)?,
-                EventMode => return Ok(()),
+                EventMode | ContinuousTimeMode => self.run(&Op::Reset)?,
             }
         }
         Ok(())

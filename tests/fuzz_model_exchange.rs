@@ -335,3 +335,72 @@ fn a_model_exchange_state_is_refused_by_a_co_simulation_instance() {
         );
     }
 }
+
+/// Brings a Model Exchange instance to continuous-time mode at t = 0 (the
+/// drive's inputs set in initialization mode).
+fn to_continuous_time_mode(spec: &Spec, sim: &mut Sim) {
+    let s = sim.setup(0.0, None);
+    sim.ok(s, "fmi2SetupExperiment");
+    let s = sim.enter();
+    sim.ok(s, "fmi2EnterInitializationMode");
+    let (vrs, values) = spec.model.drive_at(0.0, 1.0);
+    sim.set(&vrs, &values);
+    let s = sim.exit();
+    sim.ok(s, "fmi2ExitInitializationMode");
+    let (s, _) = sim.new_discrete_states(false);
+    sim.ok(s, "fmi2NewDiscreteStates");
+    let s = sim.enter_continuous_time_mode();
+    sim.ok(s, "fmi2EnterContinuousTimeMode");
+}
+
+/// The fuzzer's first finding, spelled out: the states read in the Error
+/// state (which the table allows, for debugging) are the states set, not
+/// those of the last calculation before them.
+#[test]
+fn states_read_in_the_error_state_are_the_states_set() {
+    for spec in specs() {
+        let nx = spec.nx();
+        let mut sim = Sim::model_exchange("error-state", spec.model.guid());
+        to_continuous_time_mode(spec, &mut sim);
+        let (s, x) = sim.me_array(MeArray::States, RIGHT, nx);
+        sim.ok(s, "fmi2GetContinuousStates");
+        let set: Vec<f64> = x.iter().map(|x| x + 1e-6).collect();
+        let s = sim.set_states(&set, RIGHT, nx);
+        sim.ok(s, "fmi2SetContinuousStates");
+        // An illegal call: fmi2NewDiscreteStates outside event mode.
+        assert_eq!(sim.new_discrete_states(false).0, ERROR);
+        let (s, read) = sim.me_array(MeArray::States, RIGHT, nx);
+        sim.ok(s, "fmi2GetContinuousStates in the Error state");
+        assert_eq!(
+            read.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            set.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            "{}: the states read in the Error state are {read:?}, the states set {set:?}",
+            spec.name()
+        );
+    }
+}
+
+/// The fuzzer's second finding, spelled out: fmi2SetInteger, fmi2SetBoolean
+/// and fmi2SetString are not allowed in continuous-time mode (discrete
+/// variables change at events only), even with no variables.
+#[test]
+fn discrete_setters_are_refused_in_continuous_time_mode() {
+    for spec in specs() {
+        for (k, f) in ["fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString"]
+            .iter()
+            .enumerate()
+        {
+            let mut sim = Sim::model_exchange("discrete", spec.model.guid());
+            to_continuous_time_mode(spec, &mut sim);
+            // SAFETY: n = 0 with NULL arrays.
+            let s = unsafe {
+                match k {
+                    0 => (fmi().fmi2SetInteger)(sim.c, std::ptr::null(), 0, std::ptr::null()),
+                    1 => (fmi().fmi2SetBoolean)(sim.c, std::ptr::null(), 0, std::ptr::null()),
+                    _ => (fmi().fmi2SetString)(sim.c, std::ptr::null(), 0, std::ptr::null()),
+                }
+            };
+            assert_eq!(s, ERROR, "{}: {f} in ContinuousTimeMode", spec.name());
+        }
+    }
+}

@@ -395,12 +395,14 @@ int main(int argc, char **argv) {
             return 2;
         }
     }
+    long model_events[2] = {0, 0};
     for (int i = 0; i < 2; i++) {
         refusals(&models[i]);
         life_cycles(&models[i], cycles);
         state_cycles(&models[i], states);
         long before = events;
         me_life_cycles(&models[i], me_cycles);
+        model_events[i] = events - before;
         if (me_cycles > 0 && events == before) {
             fprintf(stderr, "memory_check: %s: no event in %ld Model Exchange cycles\n", models[i].name, me_cycles);
             failures++;
@@ -410,8 +412,8 @@ int main(int argc, char **argv) {
         fprintf(stderr, "memory_check: %d unexpected statuses\n", failures);
         return 1;
     }
-    printf("memory_check: ok, %ld life cycles, %ld state cycles and %ld Model Exchange cycles per FMU (%ld events), "
-           "%ld calls, %ld log messages\n",
-           cycles, states, me_cycles, events, calls, messages);
+    printf("memory_check: ok, %ld life cycles, %ld state cycles and %ld Model Exchange cycles per FMU (events handled: "
+           "%ld MRDamper, %ld QuarterCar), %ld calls, %ld log messages\n",
+           cycles, states, me_cycles, model_events[0], model_events[1], calls, messages);
     return 0;
 }

@@ -226,8 +226,8 @@ impl Harness {
                 return Err(self.fail(format!("{function}: fmi2Error without a logged reason")));
             }
             counters(|n| match expect {
-                Expect::Status(_) => n.predicted_errors += 1,
-                _ => n.physical += 1,
+                Expect::OkOrPhysical => n.physical += 1,
+                _ => n.predicted_errors += 1,
             });
             self.model.st = MeState::Error;
         } else if status == OK {
@@ -349,6 +349,7 @@ impl Harness {
                 }
             }
             if let (Some(k), Some(der)) = (self.spec.desc.derivative_index(vr), &self.derivatives) {
+                counters(|n| n.derivatives_compared += 1);
                 if der[k] != x.to_bits() {
                     return Err(self.fail(format!(
                         "the derivative vr {vr} reads {x}, fmi2GetDerivatives gave {}",

@@ -7,7 +7,7 @@
 use crate::common::{OK, Sim, fmi, state_code_offset};
 use crate::me_description::{Kind, Var};
 use crate::me_harness::{Expect, Harness, counters, error, ok};
-use crate::me_ops::{Arrays, Op, STEP_SIZES, StatesPick, TimePick, Val};
+use crate::me_ops::{Arrays, Op, STEP_SIZES, StatesPick, TimePick, Val, VrPick};
 use crate::me_reference::{CS_ONLY, MeState, MeState::*, allowed};
 use crate::me_spec::{Snapshot, Spec};
 use crate::model_exchange::{Count, MeArray};
@@ -403,12 +403,18 @@ impl Harness {
             if self.indicators.is_none() {
                 self.read_array(MeArray::Indicators, Count::Right)?;
             }
-            let Some(x) = self.current_states()? else {
+            // As an importer does, the states and derivatives read at each
+            // point (checked against those set, and against fmi2GetReal).
+            let Some(x) = self.read_array(MeArray::States, Count::Right)? else {
                 return Ok(());
             };
             let Some(dx) = self.read_array(MeArray::Derivatives, Count::Right)? else {
                 return Ok(());
             };
+            let d = &self.spec.desc;
+            let vrs: Vec<u32> = d.states.iter().chain(&d.derivatives).copied().collect();
+            let picks: Vec<VrPick> = (0..vrs.len()).map(VrPick::StateOrDerivative).collect();
+            self.get(Kind::Real, &picks, Arrays::Valid)?;
             let next: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + h * d).collect();
             self.set_time(t + h)?;
             self.set_states(next, Count::Right)?;

@@ -125,8 +125,8 @@ impl Harness {
             indicators: None,
             slots: [None, None, None],
             pool: Vec::new(),
-            co_simulation_state: crate::me_harness_ops::co_simulation_state(spec),
-            foreign_state: crate::me_harness_ops::foreign_state(spec),
+            co_simulation_state: crate::me_harness_states::co_simulation_state(spec),
+            foreign_state: crate::me_harness_states::foreign_state(spec),
             trace: Vec::new(),
         }
     }

@@ -4,12 +4,12 @@
 //! a sequence (a state round trip, recovery, a normal run).
 #![allow(dead_code)]
 
-use crate::common::{OK, Sim, fmi, state_code_offset};
+use crate::common::{OK, Sim, fmi};
 use crate::me_description::{Kind, Var};
 use crate::me_harness::{Expect, Harness, counters, error, ok};
 use crate::me_ops::{Arrays, Op, STEP_SIZES, StatesPick, TimePick, Val, VrPick};
 use crate::me_reference::{CS_ONLY, MeState, MeState::*, allowed};
-use crate::me_spec::{Snapshot, Spec};
+use crate::me_spec::Snapshot;
 use crate::model_exchange::{Count, MeArray};
 use proptest::test_runner::TestCaseError;
 use std::ffi::{c_char, c_int};
@@ -474,50 +474,4 @@ impl Harness {
         })?;
         Ok(())
     }
-}
-
-/// A serialized state of a Co-Simulation instance of `spec`'s model just
-/// after initialization.
-pub fn co_simulation_state(spec: &Spec) -> Vec<u8> {
-    let mut sim = Sim::co_simulation("donor-cs", spec.model.guid());
-    assert_eq!(
-        (sim.setup(0.0, None), sim.enter(), sim.exit()),
-        (OK, OK, OK)
-    );
-    sim.state_bytes()
-}
-
-/// A serialized Model Exchange state of another model of the registry, or
-/// with only one model its own state under another GUID.
-pub fn foreign_state(spec: &Spec) -> Vec<u8> {
-    let models = crate::common::models();
-    let other = &models[(spec.index + 1) % models.len()];
-    let mut sim = Sim::instantiate(
-        crate::common::Options {
-            name: Some("donor"),
-            guid: Some(other.guid()),
-            fmu_type: if crate::me_description::MeDescription::parse(
-                other.model.info.model_description_xml,
-            )
-            .model_exchange
-            {
-                crate::common::MODEL_EXCHANGE
-            } else {
-                crate::common::CO_SIMULATION
-            },
-            ..Default::default()
-        },
-        |_| {},
-    )
-    .expect("a donor instance");
-    assert_eq!(
-        (sim.setup(0.0, None), sim.enter(), sim.exit()),
-        (OK, OK, OK)
-    );
-    let mut bytes = sim.state_bytes();
-    if other.guid() == spec.model.guid() {
-        let hex = state_code_offset(&bytes) - 2; // the last GUID digit, before "}"
-        bytes[hex] = if bytes[hex] == b'0' { b'1' } else { b'0' };
-    }
-    bytes
 }

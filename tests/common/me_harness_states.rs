@@ -4,7 +4,7 @@
 //! new instance, and a normal Model Exchange run equal to a fresh one's.
 #![allow(dead_code)]
 
-use crate::common::{OK, Sim, Status, fmi};
+use crate::common::{OK, Sim, Status, fmi, state_code_offset};
 use crate::me_description::Kind;
 use crate::me_harness::{Expect, Harness, counters, error, ok};
 use crate::me_ops::Corruption;
@@ -351,4 +351,50 @@ pub fn normal_run(spec: &Spec, sim: &mut Sim) -> (Vec<Vec<u64>>, u64) {
 pub fn fresh_run(spec: &'static Spec) -> &'static Vec<Vec<u64>> {
     spec.fresh
         .get_or_init(|| normal_run(spec, &mut Sim::model_exchange("fresh", spec.model.guid())).0)
+}
+
+/// A serialized state of a Co-Simulation instance of `spec`'s model just
+/// after initialization.
+pub fn co_simulation_state(spec: &Spec) -> Vec<u8> {
+    let mut sim = Sim::co_simulation("donor-cs", spec.model.guid());
+    assert_eq!(
+        (sim.setup(0.0, None), sim.enter(), sim.exit()),
+        (OK, OK, OK)
+    );
+    sim.state_bytes()
+}
+
+/// A serialized Model Exchange state of another model of the registry, or
+/// with only one model its own state under another GUID.
+pub fn foreign_state(spec: &Spec) -> Vec<u8> {
+    let models = crate::common::models();
+    let other = &models[(spec.index + 1) % models.len()];
+    let mut sim = Sim::instantiate(
+        crate::common::Options {
+            name: Some("donor"),
+            guid: Some(other.guid()),
+            fmu_type: if crate::me_description::MeDescription::parse(
+                other.model.info.model_description_xml,
+            )
+            .model_exchange
+            {
+                crate::common::MODEL_EXCHANGE
+            } else {
+                crate::common::CO_SIMULATION
+            },
+            ..Default::default()
+        },
+        |_| {},
+    )
+    .expect("a donor instance");
+    assert_eq!(
+        (sim.setup(0.0, None), sim.enter(), sim.exit()),
+        (OK, OK, OK)
+    );
+    let mut bytes = sim.state_bytes();
+    if other.guid() == spec.model.guid() {
+        let hex = state_code_offset(&bytes) - 2; // the last GUID digit, before "}"
+        bytes[hex] = if bytes[hex] == b'0' { b'1' } else { b'0' };
+    }
+    bytes
 }

@@ -1378,18 +1378,25 @@ fn instantiate_refuses_what_it_cannot_serve_and_accepts_file_uris() {
             guid: Some(model.guid()),
             ..Options::default()
         };
-        let log = refused_instantiation(
-            Options {
-                fmu_type: MODEL_EXCHANGE,
-                ..options()
-            },
-            |_| {},
-        );
-        assert_instantiate_error(
-            &log,
-            "instance",
-            "fmuType 0 requested, but this FMU implements only Co-Simulation",
-        );
+        let as_model_exchange = Options {
+            fmu_type: MODEL_EXCHANGE,
+            ..options()
+        };
+        if model.model.info.model_exchange.is_some() {
+            let sim = Sim::instantiate(as_model_exchange, |_| {});
+            assert!(
+                sim.is_ok(),
+                "{} declares Model Exchange",
+                model.identifier()
+            );
+        } else {
+            let log = refused_instantiation(as_model_exchange, |_| {});
+            assert_instantiate_error(
+                &log,
+                "instance",
+                "fmuType 0 requested, but this FMU implements only Co-Simulation",
+            );
+        }
         let log = refused_instantiation(
             Options {
                 fmu_type: 7,

@@ -38,6 +38,7 @@
 
 mod common;
 
+use common::declaration::ExitRefusal;
 use common::*;
 use mr_suspension::models::MODELS;
 use proptest::prelude::*;
@@ -316,7 +317,13 @@ impl Spec {
             let v = self.desc.named(name);
             values[&(v.kind, v.vr)]
         };
-        self.model.testing.refused_at_exit.iter().all(|r| {
+        let co_simulation = |r: &&ExitRefusal| {
+            r.interface
+                .as_deref()
+                .is_none_or(|interface| interface == "CoSimulation")
+        };
+        let refusals = self.model.testing.refused_at_exit.iter();
+        refusals.filter(co_simulation).all(|r| {
             let applies = r.when.as_ref().is_none_or(|flag| get(flag) != 0.0);
             !(applies && get(&r.parameter) <= r.at_most)
         })
@@ -1492,7 +1499,8 @@ impl Harness {
                     2 => Sim::instantiate(
                         Options {
                             guid: Some(&guid),
-                            fmu_type: MODEL_EXCHANGE,
+                            // Neither fmi2ModelExchange (0) nor fmi2CoSimulation (1).
+                            fmu_type: 2,
                             ..Options::default()
                         },
                         |_| {},

@@ -496,21 +496,49 @@ fn model_structure_lists_the_outputs_with_their_declared_dependencies() {
         ]
     );
 
-    // No continuous states are exposed, so the initial unknowns are exactly the outputs.
-    assert!(structure.child("Derivatives").is_none());
+    // Model Exchange: the stroke and the filter's two states, in this order,
+    // each with its der() variable; FMI 2.0 section 2.2.8 makes the initial
+    // unknowns the outputs, the states and the derivatives (all calculated
+    // here), in index order.
+    let states = ["x", "v_m", "v_m_rate"];
+    let derivatives: Vec<&Element> = structure.only("Derivatives").children("Unknown").collect();
+    assert_eq!(derivatives.len(), states.len());
+    let variables: Vec<&Element> = root
+        .only("ModelVariables")
+        .children("ScalarVariable")
+        .collect();
+    for (unknown, state) in derivatives.iter().zip(states) {
+        let index = number(unknown.required("index")) as usize;
+        assert_eq!(VARIABLES[index - 1].name, format!("der({state})"));
+        let real = variables[index - 1].only("Real");
+        assert_eq!(
+            number(real.required("derivative")) as usize,
+            index_of(state),
+            "der({state}) names its state"
+        );
+    }
+    let mut expected: Vec<usize> = outputs
+        .iter()
+        .map(|v| index_of(v.name))
+        .chain(states.iter().map(|s| index_of(s)))
+        .chain(states.iter().map(|s| index_of(&format!("der({s})"))))
+        .collect();
+    expected.sort_unstable();
+    expected.dedup();
     let initial: Vec<usize> = structure
         .only("InitialUnknowns")
         .children("Unknown")
         .map(|u| number(u.required("index")) as usize)
         .collect();
+    assert_eq!(initial, expected);
     assert_eq!(
-        initial,
-        outputs.iter().map(|v| index_of(v.name)).collect::<Vec<_>>()
-    );
-    assert_eq!(
-        structure.children.len(),
-        2,
-        "Outputs and InitialUnknowns only"
+        structure
+            .children
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>(),
+        ["Outputs", "Derivatives", "InitialUnknowns"],
+        "in schema order"
     );
 }
 

@@ -44,6 +44,9 @@ pub struct ExitRefusal {
     pub parameter: String,
     pub at_most: f64,
     pub when: Option<String>,
+    /// The interface whose instances refuse it ("ModelExchange" or
+    /// "CoSimulation"); both if absent.
+    pub interface: Option<String>,
 }
 
 /// fmi2DoStep refuses a step larger than `times` x the value of `parameter`.

@@ -69,7 +69,9 @@ def test_zip_layout(fmu_path, model_description):
     assert not any(Path(n).name.startswith("lib") for n in names if n.startswith("binaries/")), sorted(names)
     assert model_description.coSimulation is not None
     assert model_description.coSimulation.modelIdentifier == "MRDamper"
-    assert model_description.modelExchange is None
+    # Model Exchange too, from the same binary.
+    assert model_description.modelExchange is not None
+    assert model_description.modelExchange.modelIdentifier == "MRDamper"
     # A 64-bit ELF shared object (e_ident: 0x7f 'ELF', EI_CLASS = 2).
     assert binary[:4] == b"\x7fELF" and binary[4] == 2
 

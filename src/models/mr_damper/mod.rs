@@ -552,6 +552,9 @@ impl Model for MrDamper {
                 self.current_derivative = Some(value);
                 Ok(())
             }
+            // Co-Simulation does not use a_in, nor so its derivative; an
+            // importer may still give one for every continuous input.
+            vr::A_IN => Ok(()),
             _ => Err(format!("{} takes no derivative", VARIABLES[index].name)),
         }
     }

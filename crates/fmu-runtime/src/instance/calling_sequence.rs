@@ -180,7 +180,9 @@ impl Call {
                     ])
                 }
             }
-            SetReal | SetInteger | SetBoolean | SetString => {
+            // Only Reals may change in continuous-time mode (continuous
+            // inputs); discrete ones change at events.
+            SetReal => {
                 const {
                     mask(&[
                         S::Instantiated,
@@ -188,6 +190,16 @@ impl Call {
                         S::StepComplete,
                         S::EventMode,
                         S::ContinuousTimeMode,
+                    ])
+                }
+            }
+            SetInteger | SetBoolean | SetString => {
+                const {
+                    mask(&[
+                        S::Instantiated,
+                        S::InitializationMode,
+                        S::StepComplete,
+                        S::EventMode,
                     ])
                 }
             }

@@ -74,6 +74,11 @@ impl<M: Model + Clone> Instance<M> {
                 Self::check_count("nx", x.len(), me.states.len())?;
                 Self::first_non_finite(x, "continuous state", Some(me.states))?;
                 s.model.set_continuous_states(&s.vars, x)?;
+                // The state variables hold what was set even where nothing is
+                // calculated again (the Error state reads values as they are).
+                for (&index, &value) in me.states.iter().zip(x) {
+                    s.vars.set_real(index, value);
+                }
                 s.dirty = true;
                 Ok(Status::Ok)
             },

@@ -25,7 +25,7 @@ REPO_ROOT = HERE.parents[1]
 WORK = REPO_ROOT / "target" / "platforms"
 MODELS = ("MRDamper", "QuarterCar")
 
-# The FMI 2.0 Co-Simulation API (fmi2Functions.h): every binary exports each one.
+# The FMI 2.0 API, Co-Simulation and Model Exchange (fmi2Functions.h): every binary exports each one.
 FMI2_FUNCTIONS = tuple(
     "fmi2" + name
     for name in (
@@ -34,10 +34,14 @@ FMI2_FUNCTIONS = tuple(
         "GetString SetReal SetInteger SetBoolean SetString GetFMUstate SetFMUstate FreeFMUstate "
         "SerializedFMUstateSize SerializeFMUstate DeSerializeFMUstate GetDirectionalDerivative "
         "SetRealInputDerivatives GetRealOutputDerivatives DoStep CancelStep GetStatus GetRealStatus "
-        "GetIntegerStatus GetBooleanStatus GetStringStatus"
+        "GetIntegerStatus GetBooleanStatus GetStringStatus "
+        # Model Exchange
+        "EnterEventMode NewDiscreteStates EnterContinuousTimeMode CompletedIntegratorStep SetTime "
+        "SetContinuousStates GetDerivatives GetEventIndicators GetContinuousStates "
+        "GetNominalsOfContinuousStates"
     ).split()
 )
-assert len(FMI2_FUNCTIONS) == 34
+assert len(FMI2_FUNCTIONS) == 44
 
 # The reference cases of tests/python (mr_model.Stroke, qc_support.RUNS) are reused as they are.
 sys.path.insert(0, str(REPO_ROOT / "tests" / "python"))

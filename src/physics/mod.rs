@@ -9,3 +9,4 @@ pub mod elementary;
 pub mod mr_damper;
 pub mod peak_velocity;
 pub mod quarter_car;
+pub mod road_profile;

@@ -1,0 +1,165 @@
+//! Road.fmu: the road profile of `physics::road_profile` at the distance
+//! `s = speed t`. The outputs are a function of time alone, so Co-Simulation's
+//! steps change nothing (the value at a communication point is the function
+//! there, whatever steps led to it) and Model Exchange has no continuous state;
+//! the bump's ends, where `v_r` jumps, are its time events.
+//!
+//! Conventions: docs/MODEL.md#road.
+
+use crate::physics::road_profile::bump::Bump;
+use crate::physics::road_profile::spectrum::class_gd_n0;
+use crate::physics::road_profile::{RoadParameters, RoadProfile};
+use fmu_runtime::model::{DiscreteUpdate, Events, Interface, Model, ModelInfo};
+use fmu_runtime::state::{StateError, StateReader, StateWriter};
+
+mod declaration {
+    include!(concat!(env!("OUT_DIR"), "/road_declaration.rs"));
+}
+pub use declaration::{
+    Calculated, DOCUMENTATION_HTML, GUID, MODEL_DESCRIPTION_XML, VARIABLES, Variables, vr,
+};
+
+/// The profile's parameters as the variables give them.
+fn road_parameters(vars: &Variables) -> Result<RoadParameters, String> {
+    let gd_n0 = match vars.road_class {
+        0 => vars.Gd_n0,
+        class => class_gd_n0(class)
+            .ok_or_else(|| format!("road_class = {class}: 1 (A) to 8 (H), or 0 for Gd_n0"))?,
+    };
+    if !(vars.bump_length > 0.0 && vars.bump_length.is_finite()) {
+        return Err(format!("bump_length = {} m must be > 0", vars.bump_length));
+    }
+    if !(vars.speed >= 0.0 && vars.speed.is_finite()) {
+        return Err(format!("speed = {} m/s must be >= 0", vars.speed));
+    }
+    let bump = (vars.bump_height != 0.0).then_some(Bump {
+        height: vars.bump_height,
+        length: vars.bump_length,
+        position: vars.bump_position,
+    });
+    Ok(RoadParameters {
+        gd_n0,
+        waviness: vars.waviness,
+        n_min: vars.n_min,
+        n_max: vars.n_max,
+        seed: vars.seed,
+        bump,
+    })
+}
+
+#[derive(Clone, Debug)]
+pub struct Road {
+    /// The profile built when initialization ended; a `calculate` with other
+    /// parameters (during initialization, or after restoring a state saved
+    /// before it) builds its own.
+    profile: Option<RoadProfile>,
+}
+
+impl Road {
+    fn with_profile<T>(
+        &self,
+        vars: &Variables,
+        f: impl FnOnce(&RoadProfile) -> T,
+    ) -> Result<T, String> {
+        let parameters = road_parameters(vars)?;
+        match &self.profile {
+            Some(p) if *p.parameters() == parameters => Ok(f(p)),
+            _ => Ok(f(&RoadProfile::new(parameters)?)),
+        }
+    }
+
+    /// The first of the bump's edges strictly after `time`, as a time.
+    fn next_edge_time(vars: &Variables, profile: &RoadProfile, time: f64) -> Option<f64> {
+        let bump = profile.parameters().bump?;
+        if vars.speed <= 0.0 {
+            return None;
+        }
+        bump.edges()
+            .into_iter()
+            .map(|edge| Bump::edge_time(edge, vars.speed))
+            .find(|&t| t > time)
+    }
+}
+
+impl Model for Road {
+    type Variables = Variables;
+    const INFO: ModelInfo = declaration::INFO;
+
+    fn new(_interface: Interface) -> Self {
+        Self { profile: None }
+    }
+
+    fn exit_initialization(&mut self, vars: &Variables, _time: f64) -> Result<(), String> {
+        self.profile = Some(RoadProfile::new(road_parameters(vars)?)?);
+        Ok(())
+    }
+
+    fn calculate(&self, vars: &Variables, time: f64) -> Result<Calculated, String> {
+        let s = vars.speed * time;
+        self.with_profile(vars, |p| {
+            let (z, slope) = p.at(s);
+            Calculated {
+                x_r: z,
+                v_r: vars.speed * slope,
+                distance: s,
+                Gd_n0_used: p.parameters().gd_n0,
+                x_r_rms: p.rms(),
+                components: p.components() as i32,
+            }
+        })
+    }
+
+    /// Nothing to advance: the outputs at `time + h` are the profile there.
+    fn do_step(&mut self, _: &Variables, _: f64, _: f64, _: &mut Events) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, _vars: &Variables, states: &[f64]) -> Result<(), String> {
+        match states {
+            [] => Ok(()),
+            _ => Err(format!("{} continuous states given, 0 expected", states.len())),
+        }
+    }
+
+    fn event_indicators(&self, _: &Variables, _: f64, indicators: &mut [f64]) -> Result<(), String> {
+        match indicators {
+            [] => Ok(()),
+            _ => Err(format!("{} event indicators asked, 0 exist", indicators.len())),
+        }
+    }
+
+    /// No discrete state; the next time event is the bump's next edge.
+    fn update_discrete_states(
+        &mut self,
+        vars: &Variables,
+        time: f64,
+        events: &mut Events,
+    ) -> Result<DiscreteUpdate, String> {
+        let next_event_time = self.with_profile(vars, |p| Self::next_edge_time(vars, p, time))?;
+        if let Some(bump) = self.profile.as_ref().and_then(|p| p.parameters().bump) {
+            let s = vars.speed * time;
+            let at_edge = vars.speed > 0.0
+                && bump
+                    .edges()
+                    .iter()
+                    .any(|&edge| Bump::edge_time(edge, vars.speed) == time);
+            if at_edge {
+                events.record(|| format!("t = {time}: a bump edge at s = {s} m"));
+            }
+        }
+        Ok(DiscreteUpdate {
+            next_event_time,
+            ..DiscreteUpdate::default()
+        })
+    }
+
+    /// The profile is rebuilt from the parameters; nothing else is hidden.
+    fn save(&self, _out: &mut StateWriter) {}
+
+    fn restore(&mut self, _input: &mut StateReader) -> Result<(), StateError> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -53,6 +53,12 @@ pub struct Road {
     /// parameters (during initialization, or after restoring a state saved
     /// before it) builds its own.
     profile: Option<RoadProfile>,
+    interface: Interface,
+    /// Model Exchange: the time of the last event-mode update. At a bump's edge
+    /// the outputs are the limit from before the edge until event mode has been
+    /// there (FMI's values before and after a time event); Co-Simulation, and
+    /// Model Exchange once the event is handled, give the value beyond it.
+    updated_at: Option<f64>,
 }
 
 impl Road {
@@ -66,6 +72,21 @@ impl Road {
             Some(p) if *p.parameters() == parameters => Ok(f(p)),
             _ => Ok(f(&RoadProfile::new(parameters)?)),
         }
+    }
+
+    /// Whether the outputs at `time` are the limit from below: under Model
+    /// Exchange, at an edge's time before event mode has handled it.
+    fn before_event(&self, vars: &Variables, profile: &RoadProfile, time: f64) -> bool {
+        let Some(bump) = profile.parameters().bump else {
+            return false;
+        };
+        self.interface == Interface::ModelExchange
+            && vars.speed > 0.0
+            && self.updated_at.is_none_or(|t| t < time)
+            && bump
+                .edges()
+                .iter()
+                .any(|&edge| Bump::edge_time(edge, vars.speed) == time)
     }
 
     /// The first of the bump's edges strictly after `time`, as a time.
@@ -85,8 +106,12 @@ impl Model for Road {
     type Variables = Variables;
     const INFO: ModelInfo = declaration::INFO;
 
-    fn new(_interface: Interface) -> Self {
-        Self { profile: None }
+    fn new(interface: Interface) -> Self {
+        Self {
+            profile: None,
+            interface,
+            updated_at: None,
+        }
     }
 
     fn exit_initialization(&mut self, vars: &Variables, _time: f64) -> Result<(), String> {
@@ -97,7 +122,7 @@ impl Model for Road {
     fn calculate(&self, vars: &Variables, time: f64) -> Result<Calculated, String> {
         let s = vars.speed * time;
         self.with_profile(vars, |p| {
-            let (z, slope) = p.at(s);
+            let (z, slope) = p.at_side(s, self.before_event(vars, p, time));
             Calculated {
                 x_r: z,
                 v_r: vars.speed * slope,
@@ -147,16 +172,21 @@ impl Model for Road {
                 events.record(|| format!("t = {time}: a bump edge at s = {s} m"));
             }
         }
+        self.updated_at = Some(time);
         Ok(DiscreteUpdate {
             next_event_time,
             ..DiscreteUpdate::default()
         })
     }
 
-    /// The profile is rebuilt from the parameters; nothing else is hidden.
-    fn save(&self, _out: &mut StateWriter) {}
+    /// The profile is rebuilt from the parameters; only the time of the last
+    /// event-mode update is hidden.
+    fn save(&self, out: &mut StateWriter) {
+        out.option_f64(self.updated_at);
+    }
 
-    fn restore(&mut self, _input: &mut StateReader) -> Result<(), StateError> {
+    fn restore(&mut self, input: &mut StateReader) -> Result<(), StateError> {
+        self.updated_at = input.option_f64()?;
         Ok(())
     }
 }

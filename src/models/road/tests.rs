@@ -78,6 +78,14 @@ fn the_bumps_edges_are_time_events() {
         road.update_discrete_states(&vars, t, events).unwrap()
     };
     assert_eq!(next(&mut road, 0.0, &mut events).next_event_time, Some(start));
+    // Arrived at the start, before event mode: the value from before the edge.
+    let plain_vars = Variables {
+        bump_height: 0.0,
+        ..vars
+    };
+    let flat_road = initialised(&plain_vars, Interface::ModelExchange);
+    let before = road.calculate(&vars, start).unwrap().v_r;
+    assert_eq!(before, flat_road.calculate(&plain_vars, start).unwrap().v_r);
     assert!(events.messages().is_empty());
     assert_eq!(next(&mut road, start, &mut events).next_event_time, Some(end));
     assert_eq!(events.messages().len(), 1, "the start logged");

@@ -34,6 +34,18 @@ impl Bump {
         (self.height * sin, self.height * PI / self.length * cos)
     }
 
+    /// `(z, dz/ds)` at `s` as the limit from below: at an edge the value before it.
+    pub fn at_left(&self, s: f64) -> (f64, f64) {
+        if s == self.position {
+            (0.0, 0.0)
+        } else if s == self.end() {
+            // sin(pi) = 0 and cos(pi) = -1.
+            (0.0, -self.height * PI / self.length)
+        } else {
+            self.at(s)
+        }
+    }
+
     /// The edges along the road, m: start and end.
     pub fn edges(&self) -> [f64; 2] {
         [self.position, self.end()]
@@ -101,6 +113,10 @@ mod tests {
         assert_eq!(BUMP.at(12.0), (0.0, 0.0));
         let (z, slope) = BUMP.at(next_down(12.0));
         assert!(z.abs() < 1e-15 && (slope + jump).abs() < 1e-15);
+        // From below: before the start nothing, at the end the falling slope.
+        assert_eq!(BUMP.at_left(10.0), (0.0, 0.0));
+        assert_eq!(BUMP.at_left(12.0), (0.0, -jump));
+        assert_eq!(BUMP.at_left(11.0), BUMP.at(11.0));
     }
 
     #[test]

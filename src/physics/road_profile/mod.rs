@@ -145,6 +145,12 @@ impl RoadProfile {
     /// `(z, dz/ds)` at `s`, m and m/m: the cosines summed in order of increasing
     /// frequency, plus the bump.
     pub fn at(&self, s: f64) -> (f64, f64) {
+        self.at_side(s, false)
+    }
+
+    /// [`Self::at`], with the bump's value at an edge taken from below (`left`) or
+    /// above: the profile is continuous there, its slope is not.
+    pub fn at_side(&self, s: f64, left: bool) -> (f64, f64) {
         let mut z = 0.0;
         let mut slope = 0.0;
         for t in &self.terms {
@@ -153,7 +159,7 @@ impl RoadProfile {
             slope -= t.slope * sin;
         }
         if let Some(bump) = &self.parameters.bump {
-            let (bz, bslope) = bump.at(s);
+            let (bz, bslope) = if left { bump.at_left(s) } else { bump.at(s) };
             z += bz;
             slope += bslope;
         }

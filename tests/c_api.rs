@@ -263,7 +263,7 @@ fn outputs_follow_v_and_i_immediately_and_match_the_equations() {
 
 #[test]
 fn refused_illegal_call_sequences() {
-    for model in models() {
+    for model in models_with_real_inputs() {
         let (input, output) = (
             model.input().value_reference,
             model.output().value_reference,
@@ -416,7 +416,7 @@ fn refused_unknown_value_references() {
         // SAFETY: arrays of the length passed.
         unsafe { (fmi().fmi2GetString)(s.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) }
     };
-    for model in models() {
+    for model in models_with_real_inputs() {
         let (input, output) = (
             model.input().value_reference,
             model.output().value_reference,
@@ -563,7 +563,7 @@ fn described(v: &VariableInfo) -> String {
 
 #[test]
 fn refused_writes_to_outputs_locals_and_fixed_parameters() {
-    for model in models() {
+    for model in models_with_real_inputs() {
         let (input, output) = (model.input(), model.output());
         let parameter = model.fixed_parameter();
         // A value inside the parameter's range: only the state refuses it.
@@ -693,7 +693,7 @@ fn refused_writes_to_outputs_locals_and_fixed_parameters() {
 
 #[test]
 fn refused_non_finite_and_out_of_range_values() {
-    for model in models() {
+    for model in models_with_real_inputs() {
         let v = model.input().value_reference;
         // The last Real input (MRDamper: i).
         let i = model
@@ -815,7 +815,7 @@ fn a_non_finite_result_is_an_error_and_reset_recovers() {
 #[test]
 fn refused_null_arrays_and_accepted_empty_ones() {
     let f = fmi();
-    for model in models() {
+    for model in models_with_real_inputs() {
         let one = [model.input().value_reference];
         let integer = [first_vr(model, VariableType::Integer)];
         let boolean = [first_vr(model, VariableType::Boolean)];
@@ -1223,7 +1223,7 @@ fn first_vr(model: &Declared, kind: VariableType) -> u32 {
 
 #[test]
 fn refused_unknown_status_kinds_and_unsupported_queries() {
-    for model in models() {
+    for model in models_with_real_inputs() {
         for kind in [-1, 4, 99, c_int::MAX] {
             check_refusal(
                 model,
@@ -1746,7 +1746,7 @@ fn debug_logging_switches_categories() {
             .collect::<Vec<_>>()
     };
 
-    for model in models() {
+    for model in models_with_real_inputs() {
         // loggingOn = false: no call logging.
         let mut sim = model.sim("instance");
         to_step_complete(&mut sim);

@@ -214,3 +214,13 @@ pub fn declared(guid: &str) -> &'static Declared {
         .find(|m| m.guid() == guid)
         .unwrap_or_else(|| panic!("no model has the GUID {guid}"))
 }
+
+/// The models of [`models`] with a Real input, for the tests that set one.
+pub fn models_with_real_inputs() -> impl Iterator<Item = &'static Declared> {
+    models().iter().filter(|m| {
+        m.model.variables.iter().any(|v| {
+            v.kind == fmu_runtime::variables::VariableType::Real
+                && v.causality == fmu_runtime::variables::Causality::Input
+        })
+    })
+}

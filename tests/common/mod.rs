@@ -14,7 +14,7 @@ pub mod declaration;
 pub use any_model::{
     check_refusal, model_of, t3, to_initialization_mode, to_step_complete, to_terminated,
 };
-pub use declaration::{Declared, declared, models};
+pub use declaration::{Declared, declared, models, models_with_real_inputs};
 
 use fmu_runtime::state::MAGIC;
 use fmu_runtime::variables::VariableType;

@@ -137,8 +137,11 @@ def test_bump_shape_and_time_events(road):
     t = me["time"]
     repeated = sorted(set(t[1:][np.diff(t) == 0]))
     assert repeated == [pytest.approx(1.5, abs=1e-12), pytest.approx(1.6, abs=1e-12)]
+    # v_r rises by speed height pi / length at both: from 0 at the start, from the falling
+    # slope back to 0 at the end.
     jump = speed * height * np.pi / length
-    for edge, sign in zip(repeated, (+1, -1)):
+    for edge, after in zip(repeated, (jump, 0.0)):
         k = np.flatnonzero(t == edge)
         assert len(k) == 2
-        assert me["v_r"][k[1]] - me["v_r"][k[0]] == pytest.approx(sign * jump, rel=1e-6)
+        assert me["v_r"][k[1]] - me["v_r"][k[0]] == pytest.approx(jump, rel=1e-12)
+        assert me["v_r"][k[1]] == pytest.approx(after, abs=1e-12)

@@ -219,22 +219,25 @@ fn reference_table_rows() {
     }
     for spec in specs() {
         let d = &spec.desc;
+        // Road.fmu has no inputs and no states.
         let input = d
             .vars
             .iter()
-            .find(|v| v.causality == "input" && v.variability == "continuous")
-            .expect("a continuous input");
+            .find(|v| v.causality == "input" && v.variability == "continuous");
         let fixed = d
             .vars
             .iter()
             .find(|v| v.causality == "parameter" && v.variability == "fixed")
             .expect("a fixed parameter");
-        assert!(settable(input, ContinuousTimeMode) && settable(input, EventMode));
+        if let Some(input) = input {
+            assert!(settable(input, ContinuousTimeMode) && settable(input, EventMode));
+        }
         assert!(!settable(fixed, EventMode) && !settable(fixed, ContinuousTimeMode));
         assert!(settable(fixed, InitializationMode));
-        assert!(
+        assert_eq!(
             spec.nx() > 0,
-            "{}: Model Exchange with no state",
+            spec.name() != "Road",
+            "{}: Model Exchange states",
             spec.name()
         );
         assert!(

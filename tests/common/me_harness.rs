@@ -286,7 +286,7 @@ impl Harness {
             values = v;
             status
         })?;
-        if status != OK || count.of(n) == 0 {
+        if status != OK || (count.of(n) == 0 && n > 0) {
             return Ok(None);
         }
         if let Some((k, x)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {

@@ -127,6 +127,12 @@ impl Harness {
                             *xk *= 1.0 + 1e-6 * r;
                         }
                     }
+                    // No states: nothing to spoil.
+                    StatesPick::Same
+                    | StatesPick::Nan(_)
+                    | StatesPick::Inf(_)
+                    | StatesPick::NegInf(_)
+                        if nx == 0 => {}
                     StatesPick::Same => {}
                     StatesPick::Nan(k) => x[k % nx] = f64::NAN,
                     StatesPick::Inf(k) => x[k % nx] = f64::INFINITY,

@@ -42,7 +42,12 @@ impl Harness {
             }
             VrPick::StateOrDerivative(k) => {
                 let both: Vec<u32> = d.states.iter().chain(&d.derivatives).copied().collect();
-                both[k % both.len()]
+                // A model without states: any variable.
+                if both.is_empty() {
+                    d.vars[k % d.vars.len()].vr
+                } else {
+                    both[k % both.len()]
+                }
             }
             VrPick::AnyType(k) => d.vars[k % d.vars.len()].vr,
             VrPick::Raw(vr) => vr,

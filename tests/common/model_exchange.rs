@@ -150,7 +150,9 @@ impl Count {
             Count::Right => true,
             Count::Zero => n == 0,
             Count::Null => n == 0,
-            Count::Short | Count::Long => false,
+            // One short of none is none.
+            Count::Short => n == 0,
+            Count::Long => false,
         }
     }
 }

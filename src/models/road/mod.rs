@@ -47,6 +47,11 @@ fn road_parameters(vars: &Variables) -> Result<RoadParameters, String> {
     })
 }
 
+/// The one prefix of every refusal, which the declaration's `[testing]` names.
+fn unusable(reason: String) -> String {
+    format!("unusable road parameters: {reason}")
+}
+
 #[derive(Clone, Debug)]
 pub struct Road {
     /// The profile built when initialization ended; a `calculate` with other
@@ -67,10 +72,10 @@ impl Road {
         vars: &Variables,
         f: impl FnOnce(&RoadProfile) -> T,
     ) -> Result<T, String> {
-        let parameters = road_parameters(vars)?;
+        let parameters = road_parameters(vars).map_err(unusable)?;
         match &self.profile {
             Some(p) if *p.parameters() == parameters => Ok(f(p)),
-            _ => Ok(f(&RoadProfile::new(parameters)?)),
+            _ => Ok(f(&RoadProfile::new(parameters).map_err(unusable)?)),
         }
     }
 
@@ -115,7 +120,8 @@ impl Model for Road {
     }
 
     fn exit_initialization(&mut self, vars: &Variables, _time: f64) -> Result<(), String> {
-        self.profile = Some(RoadProfile::new(road_parameters(vars)?)?);
+        let parameters = road_parameters(vars).map_err(unusable)?;
+        self.profile = Some(RoadProfile::new(parameters).map_err(unusable)?);
         Ok(())
     }
 

@@ -173,11 +173,16 @@ impl Description {
         }
     }
 
-    /// The first Real variable of a causality.
-    fn first(&self, causality: &str) -> &Var {
+    /// The first Real variable of a causality, if any.
+    fn first_of(&self, causality: &str) -> Option<&Var> {
         self.vars
             .iter()
             .find(|v| v.kind == Kind::Real && v.causality == causality)
+    }
+
+    /// The first Real variable of a causality.
+    fn first(&self, causality: &str) -> &Var {
+        self.first_of(causality)
             .unwrap_or_else(|| panic!("no Real {causality}"))
     }
 
@@ -1376,7 +1381,9 @@ impl Harness {
                         Self::error()
                     },
                 );
-                let (unknown, known) = (desc.first("output").vr, desc.first("input").vr);
+                // A model without inputs (which provides none) is asked of its output.
+                let output = desc.first("output");
+                let (unknown, known) = (output.vr, desc.first_of("input").unwrap_or(output).vr);
                 let mut out = vec![f64::NAN];
                 let status = self.call("fmi2GetDirectionalDerivative", expect, |s| {
                     if n == 0 {
@@ -2271,14 +2278,15 @@ fn reference_table_rows() {
     // An input, a fixed parameter and an output of every model.
     for spec in Spec::all() {
         let desc = &spec.desc;
-        let input = desc.first("input");
+        let input = desc.first_of("input");
         let fixed = desc
             .vars
             .iter()
             .find(|v| v.causality == "parameter" && v.variability == "fixed")
             .expect("a fixed parameter");
         let output = desc.first("output");
-        assert!(settable(input, StepComplete) && !settable(fixed, StepComplete));
+        assert!(input.is_none_or(|input| settable(input, StepComplete)));
+        assert!(!settable(fixed, StepComplete));
         assert!(settable(fixed, InitializationMode) && settable(fixed, Instantiated));
         assert!(!settable(output, Instantiated));
     }

@@ -810,9 +810,15 @@ fn model_exchange_matches_the_table(id: &str, root: &Element, model: &fmu_runtim
             model.variables[x].name
         );
     }
+    // A model without continuous states (Road) has no <Derivatives>.
+    assert_eq!(
+        structure.children("Derivatives").count(),
+        usize::from(!me.states.is_empty()),
+        "{id}: <Derivatives> where there are states"
+    );
     let listed: Vec<usize> = structure
-        .only("Derivatives")
-        .children("Unknown")
+        .children("Derivatives")
+        .flat_map(|d| d.children("Unknown"))
         .map(|u| number(u.required("index")) as usize - 1)
         .collect();
     assert_eq!(listed, me.derivatives, "{id}: <Derivatives> in state order");

@@ -92,7 +92,7 @@ def test_noise_advice_is_quoted():
 
 def readme_guidance_blocks():
     blocks = re.findall(r"```python\n(.*?)```", README, flags=re.S)
-    bump = [b for b in blocks if "simulate_fmu(" in b and "x_r" in b]
+    bump = [b for b in blocks if "simulate_fmu(" in b and "x_r" in b and "QuarterCar" in b]
     lag_free = [b for b in blocks if "FMU2Slave(" in b and "QuarterCar" in b]
     assert len(bump) == 1 and len(lag_free) == 1, "the README's bump example and its lag-free loop"
     return blocks[0], bump[0], lag_free[0]

@@ -3,7 +3,8 @@ experiment (with the inputs and parameters of the declaration's [demo] table,
 as `cargo fmu` runs it) and the reference cases of tests/python: MRDamper's
 Fig. 3 loops (mr_model.Stroke, as test_mrdamper.py drives them) and
 QuarterCar's reference runs (qc_support.RUNS) at the default tolerance and at
-the tolerance of test_quarter_car.py's comparison with the reference.
+the tolerance of test_quarter_car.py's comparison with the reference; and a
+second road of Road's (SECOND_ROAD: another class, seed and speed, a dip).
 
 A case is written as master.c's case file; the master prints the outputs as
 the bits of each Real, so the comparison sees every bit."""
@@ -33,6 +34,12 @@ FIG3B_FREQUENCIES = (1.0, 2.5, 5.0, 7.5, 10.0)
 FIG3B_CURRENT = 0.75
 # test_quarter_car.py: REFERENCE_TOLERANCE, at which it compares with the reference.
 QUARTER_CAR_REFERENCE_TOLERANCE = 1e-9
+# Road besides its default experiment: class E at 35 m/s, a seed of its own
+# (negative: its sign extension matters), a 3 cm dip 0.5 m long at 60 m (its
+# edges at 1.714 s and 1.729 s), over 4 s.
+SECOND_ROAD = {"road_class": 5, "seed": -7, "speed": 35.0,
+               "bump_height": -0.03, "bump_length": 0.5, "bump_position": 60.0}
+SECOND_ROAD_DURATION = 4.0
 
 
 def bits(x: float) -> str:
@@ -139,8 +146,14 @@ def quarter_car_run(name: str, tolerance: float | None) -> Case:
     return Case("QuarterCar", label, h, int(round(duration / h)), values)
 
 
+def second_road() -> Case:
+    h = declaration("Road")["default_experiment"]["step_size"]
+    return Case("Road", "class_E_seed-7_35mps_dip", h, int(round(SECOND_ROAD_DURATION / h)), dict(SECOND_ROAD))
+
+
 def cases() -> list:
-    found = [default_experiment("MRDamper"), default_experiment("QuarterCar")]
+    found = [default_experiment("MRDamper"), default_experiment("QuarterCar"), default_experiment("Road")]
+    found.append(second_road())
     found += [fig3(5.0, i) for i in FIG3A_CURRENTS]
     # Fig. 3b at 5 Hz is a loop of Fig. 3a already.
     found += [fig3(f, FIG3B_CURRENT) for f in FIG3B_FREQUENCIES if f != 5.0]

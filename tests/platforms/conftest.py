@@ -23,7 +23,7 @@ import pytest
 HERE = Path(__file__).resolve().parent
 REPO_ROOT = HERE.parents[1]
 WORK = REPO_ROOT / "target" / "platforms"
-MODELS = ("MRDamper", "QuarterCar")
+MODELS = ("MRDamper", "QuarterCar", "Road")
 
 # The FMI 2.0 API, Co-Simulation and Model Exchange (fmi2Functions.h): every binary exports each one.
 FMI2_FUNCTIONS = tuple(

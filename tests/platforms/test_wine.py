@@ -12,7 +12,8 @@ internal steps of each run. Its other outputs are reported: the force and what
 follows from it are a stiff function of the states (the damper's slope df/dv
 reaches 1e5 N s/m near v_rel = 0), so they differ by more, relative to their
 amplitudes, than the states do. The switch counts and control states must be
-the same.
+the same. Road's outputs must be bit-identical: it evaluates no function of
+the C runtime (its sine, cosine and power are its own; docs/PLATFORMS.md).
 
 What differs between the platforms is the C runtime's elementary functions
 (docs/PLATFORMS.md). The measured differences are printed at the end of the
@@ -30,7 +31,7 @@ import pytest
 
 import qc_support as qs
 from cases import Case, cases, parse_output, variables
-from conftest import REPO_ROOT, WINE_REPORT, WORK, require, run, tool, windows_path
+from conftest import MODELS, REPO_ROOT, WINE_REPORT, WORK, require, run, tool, windows_path
 
 # Spaces and characters outside ASCII (and outside any ANSI code page together).
 UNUSUAL_FOLDER = "FMU platform tests é ü Ω ✓"
@@ -42,7 +43,7 @@ CASES = cases()
 def unpacked(wine) -> dict:
     """Each FMU unpacked under C:\\<UNUSUAL_FOLDER>\\<model>, with an (empty) resources folder."""
     out = {}
-    for model in ("MRDamper", "QuarterCar"):
+    for model in MODELS:
         fmu = REPO_ROOT / "fmu" / f"{model}.fmu"
         if not fmu.is_file():
             pytest.fail(f"{fmu} is missing: run `cargo fmu` first", pytrace=False)
@@ -98,6 +99,8 @@ def test_win64_under_wine_agrees_with_linux64(case: Case, masters, wine, unpacke
     names = [v.name for v in reals]
     if case.model == "MRDamper":
         groups = {"outputs": {n: MR_DAMPER_RELATIVE for n in names}}
+    elif case.model == "Road":
+        groups = {"outputs (bit-identical)": {n: 0.0 for n in names}}
     else:
         tolerance = case.start_values.get("tolerance", float(table["tolerance"].start))
         steps = [v.name for v in integers].index("internal_steps")
@@ -127,6 +130,13 @@ def test_win64_under_wine_agrees_with_linux64(case: Case, masters, wine, unpacke
     WINE_REPORT.append(line)
     print("\n" + line)
     assert not too_far, f"win64 off linux64 by more than the bound: {too_far} ({line})"
+    if case.model == "Road":
+        # Every bit, the sign of a zero included.
+        same = lr.view(np.uint64) == wr.view(np.uint64)
+        assert same.all(), f"{line}; first rows that differ: {np.flatnonzero(~same.all(axis=1))[:5]}"
+        # The case is what it says: a profile that varies from row to row.
+        x_r = lr[:, names.index("x_r")]
+        assert np.unique(x_r).size > len(x_r) // 2, line
     # Switch counts and control states are the same on both; internal_steps is reported only.
     assert not [n for n, _, _ in differing if n != "internal_steps"], line
 

@@ -1,7 +1,8 @@
 /*
  * Memory check of the FMU library from C, for valgrind and AddressSanitizer
  * (tests/memory_check.sh runs it): no leak and no invalid access over many
- * instance life cycles and FMU-state round trips, on both FMUs.
+ * instance life cycles and FMU-state round trips, on each FMU that
+ * tests/memory_check.sh's table names (given as one specification each).
  *
  * 1. `cycles` times per FMU: fmi2Instantiate, parameters, fmi2SetupExperiment,
  *    initialization, a few fmi2DoStep with inputs, getters, every 7th cycle a
@@ -19,7 +20,9 @@
  *    then explicit Euler steps as an importer makes them (inputs, states,
  *    derivatives, fmi2SetTime, fmi2SetContinuousStates, event indicators,
  *    fmi2CompletedIntegratorStep), an event iteration where an indicator
- *    changes sign or the FMU asks for one; halfway an FMU state saved,
+ *    changes sign, where the FMU asks for one, or at the time event the last
+ *    event iteration's nextEventTime named (the step that would pass it ends
+ *    at it); a model without states or indicators has only its time events; halfway an FMU state saved,
  *    serialized, deserialized and set; every 5th cycle with debug logging,
  *    every 7th a refused call (a wrong count of states) and fmi2Reset with a
  *    second initialization; fmi2Terminate, fmi2FreeInstance. The events
@@ -28,7 +31,7 @@
  *    Exchange instance and Model Exchange calls on a Co-Simulation one, and
  *    calls with a NULL instance.
  *
- * Usage: memory_check <GUID of MRDamper> <GUID of QuarterCar> <cycles> <states> <me_cycles>
+ * Usage: memory_check <cycles> <states> <me_cycles> <model specification>... (parse_model says what one holds)
  * Prints "memory_check: ok ..." and exits 0 if every status was as expected.
  */
 #include <stdarg.h>
@@ -72,22 +75,57 @@ static void expect(fmi2Status got, fmi2Status want, const char *what, long k) {
     }
 }
 
+enum { MAX_MODELS = 8, MAX_PARAMETERS = 8, MAX_INPUTS = 8, MAX_OUTPUTS = 32, MAX_STATES = 16, MAX_INDICATORS = 8 };
+
+/* An input's drive: offset + amplitude cos(2 pi frequency t + phase), phase in degrees. */
+struct drive {
+    double offset, amplitude, frequency, phase;
+};
+
+/* One FMU, as tests/memory_check.sh's table gives it (value references from
+   the generated model description). */
 struct model {
     const char *name;
     const char *guid;
-    fmi2ValueReference inputs[2];
-    fmi2ValueReference outputs[4];
-    fmi2ValueReference parameter;
-    fmi2Real parameter_value;
-    /* Model Exchange: the inputs and how they are driven, the numbers of
-       states and event indicators, the Euler step size and steps per cycle. */
-    fmi2ValueReference me_inputs[3];
-    size_t n_me_inputs;
-    void (*drive)(double t, fmi2Real u[3]);
+    fmi2ValueReference parameters[MAX_PARAMETERS];
+    fmi2Real parameter_values[MAX_PARAMETERS];
+    size_t n_parameters;
+    fmi2ValueReference inputs[MAX_INPUTS];
+    struct drive drives[MAX_INPUTS];
+    size_t n_inputs;
+    fmi2ValueReference outputs[MAX_OUTPUTS];
+    size_t n_outputs;
+    /* The coupling aids the Co-Simulation element declares: canInterpolateInputs,
+       providesDirectionalDerivative, maxOutputDerivativeOrder. An FMU without one
+       is asked for nothing (an empty call, which it accepts). */
+    int interpolates, directional, output_order;
+    /* Model Exchange: the numbers of states and event indicators, the Euler
+       step size and steps per cycle. */
     size_t nx, nz;
     double h;
     int steps;
 };
+
+static size_t at_most_2(size_t n) { return n < 2 ? n : 2; }
+
+static void drive_inputs(const struct model *m, double t, fmi2Real u[MAX_INPUTS]) {
+    const double pi = 3.141592653589793;
+    for (size_t j = 0; j < m->n_inputs; j++) {
+        const struct drive *d = &m->drives[j];
+        u[j] = d->offset + d->amplitude * cos(2.0 * pi * d->frequency * t + d->phase * pi / 180.0);
+    }
+}
+
+static void set_inputs(const struct model *m, fmi2Component c, double t, const char *what, long k) {
+    fmi2Real u[MAX_INPUTS];
+    drive_inputs(m, t, u);
+    expect(fmi2SetReal(c, m->inputs, m->n_inputs, u), fmi2OK, what, k);
+}
+
+static void set_parameters(const struct model *m, fmi2Component c, long k) {
+    expect(fmi2SetReal(c, m->parameters, m->n_parameters, m->parameter_values), fmi2OK, "fmi2SetReal(parameters)",
+           k);
+}
 
 static fmi2Component instantiate(const struct model *m, fmi2Boolean logging) {
     calls++;
@@ -96,27 +134,33 @@ static fmi2Component instantiate(const struct model *m, fmi2Boolean logging) {
 }
 
 static void initialize(const struct model *m, fmi2Component c, long k) {
-    fmi2Real p = m->parameter_value;
-    expect(fmi2SetReal(c, &m->parameter, 1, &p), fmi2OK, "fmi2SetReal(parameter)", k);
+    set_parameters(m, c, k);
     expect(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK, "fmi2SetupExperiment", k);
     expect(fmi2EnterInitializationMode(c), fmi2OK, "fmi2EnterInitializationMode", k);
-    fmi2Real u[2] = {0.01, 0.5};
-    expect(fmi2SetReal(c, m->inputs, 2, u), fmi2OK, "fmi2SetReal(inputs)", k);
+    set_inputs(m, c, 0.0, "fmi2SetReal(inputs)", k);
     expect(fmi2ExitInitializationMode(c), fmi2OK, "fmi2ExitInitializationMode", k);
 }
 
 static double step(const struct model *m, fmi2Component c, double t, long k) {
-    fmi2Real u[2] = {0.05 * (double)(k % 5), 0.3}, y[4];
-    expect(fmi2SetReal(c, m->inputs, 2, u), fmi2OK, "fmi2SetReal(inputs)", k);
+    fmi2Real y[MAX_OUTPUTS];
+    /* Each cycle's inputs a little further along their drives. */
+    set_inputs(m, c, t + 1e-2 * (double)(k % 5), "fmi2SetReal(inputs)", k);
     expect(fmi2DoStep(c, t, 1e-3, fmi2True), fmi2OK, "fmi2DoStep", k);
-    expect(fmi2GetReal(c, m->outputs, 4, y), fmi2OK, "fmi2GetReal", k);
-    /* The coupling aids: input derivatives, directional and output derivatives. */
+    expect(fmi2GetReal(c, m->outputs, m->n_outputs, y), fmi2OK, "fmi2GetReal", k);
+    /* The coupling aids: input derivatives, directional and output derivatives,
+       of (at most) the first two inputs and outputs. */
+    size_t n_rates = m->interpolates ? at_most_2(m->n_inputs) : 0;
+    size_t n_unknowns = m->directional ? at_most_2(m->n_outputs) : 0;
+    size_t n_knowns = m->directional ? at_most_2(m->n_inputs) : 0;
+    size_t n_derivatives = m->output_order > 0 ? at_most_2(m->n_outputs) : 0;
     fmi2Integer order[2] = {1, 1};
-    fmi2Real rate[2] = {0.2, -0.1}, seed[2] = {1.0, 0.5}, dy[4];
-    expect(fmi2SetRealInputDerivatives(c, m->inputs, 2, order, rate), fmi2OK, "fmi2SetRealInputDerivatives", k);
-    expect(fmi2GetDirectionalDerivative(c, m->outputs, 2, m->inputs, 2, seed, dy), fmi2OK,
+    fmi2Real rate[2] = {0.2, -0.1}, seed[2] = {1.0, 0.5}, dy[2];
+    expect(fmi2SetRealInputDerivatives(c, m->inputs, n_rates, order, rate), fmi2OK, "fmi2SetRealInputDerivatives",
+           k);
+    expect(fmi2GetDirectionalDerivative(c, m->outputs, n_unknowns, m->inputs, n_knowns, seed, dy), fmi2OK,
            "fmi2GetDirectionalDerivative", k);
-    expect(fmi2GetRealOutputDerivatives(c, m->outputs, 2, order, dy), fmi2OK, "fmi2GetRealOutputDerivatives", k);
+    expect(fmi2GetRealOutputDerivatives(c, m->outputs, n_derivatives, order, dy), fmi2OK,
+           "fmi2GetRealOutputDerivatives", k);
     return t + 1e-3;
 }
 
@@ -239,45 +283,48 @@ static void refusals(const struct model *m) {
 
 static long events = 0;
 
-static void me_inputs(const struct model *m, fmi2Component c, double t, long k) {
-    fmi2Real u[3];
-    m->drive(t, u);
-    expect(fmi2SetReal(c, m->me_inputs, m->n_me_inputs, u), fmi2OK, "fmi2SetReal(ME inputs)", k);
-}
+static long time_events = 0;
 
 static void me_initialize(const struct model *m, fmi2Component c, long k) {
-    fmi2Real p = m->parameter_value;
-    expect(fmi2SetReal(c, &m->parameter, 1, &p), fmi2OK, "fmi2SetReal(parameter)", k);
+    set_parameters(m, c, k);
     expect(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK, "fmi2SetupExperiment", k);
     expect(fmi2EnterInitializationMode(c), fmi2OK, "fmi2EnterInitializationMode", k);
-    me_inputs(m, c, 0.0, k);
+    set_inputs(m, c, 0.0, "fmi2SetReal(ME inputs)", k);
     expect(fmi2ExitInitializationMode(c), fmi2OK, "fmi2ExitInitializationMode", k);
 }
 
-/* fmi2NewDiscreteStates until no more are needed, then continuous-time mode. */
-static void event_iteration(fmi2Component c, long k) {
+/* fmi2NewDiscreteStates until no more are needed, then continuous-time mode;
+   returns the next time event the FMU asks for, or INFINITY. */
+static double event_iteration(fmi2Component c, double t, long k) {
     fmi2EventInfo info;
     int n = 0;
     do {
         expect(fmi2NewDiscreteStates(c, &info), fmi2OK, "fmi2NewDiscreteStates", k);
     } while (info.newDiscreteStatesNeeded && ++n < 20);
     if (info.newDiscreteStatesNeeded) expect(fmi2Error, fmi2OK, "the event iteration ends", k);
+    if (info.nextEventTimeDefined && !(info.nextEventTime > t)) {
+        expect(fmi2Error, fmi2OK, "nextEventTime after the current time", k);
+    }
     expect(fmi2EnterContinuousTimeMode(c), fmi2OK, "fmi2EnterContinuousTimeMode", k);
+    return info.nextEventTimeDefined ? info.nextEventTime : INFINITY;
 }
 
-enum { MAX_STATES = 16, MAX_INDICATORS = 8 };
-
-/* `steps` explicit Euler steps of m->h from t; returns the end time. */
-static double euler(const struct model *m, fmi2Component c, double t, int steps, long k) {
+/* `steps` explicit Euler steps of m->h from t, each shortened to end at the
+   next time event (*next) where it would pass it; returns the end time. */
+static double euler(const struct model *m, fmi2Component c, double t, double *next, int steps, long k) {
     size_t nx = m->nx, nz = m->nz;
-    fmi2Real x[MAX_STATES], dx[MAX_STATES], z[MAX_INDICATORS], z_before[MAX_INDICATORS], y[4];
+    fmi2Real x[MAX_STATES], dx[MAX_STATES], z[MAX_INDICATORS], z_before[MAX_INDICATORS], y[MAX_OUTPUTS];
     expect(fmi2GetEventIndicators(c, z_before, nz), fmi2OK, "fmi2GetEventIndicators", k);
     for (int s = 0; s < steps; s++) {
-        me_inputs(m, c, t, k);
+        set_inputs(m, c, t, "fmi2SetReal(ME inputs)", k);
         expect(fmi2GetContinuousStates(c, x, nx), fmi2OK, "fmi2GetContinuousStates", k);
         expect(fmi2GetDerivatives(c, dx, nx), fmi2OK, "fmi2GetDerivatives", k);
-        for (size_t i = 0; i < nx; i++) x[i] += m->h * dx[i];
-        t += m->h;
+        /* A step that would end within a millionth of a step of the time event
+           ends at it (no sliver of a step after it). */
+        int time_event = t + m->h * (1.0 + 1e-6) >= *next;
+        double t_end = time_event ? *next : t + m->h;
+        for (size_t i = 0; i < nx; i++) x[i] += (t_end - t) * dx[i];
+        t = t_end;
         expect(fmi2SetTime(c, t), fmi2OK, "fmi2SetTime", k);
         expect(fmi2SetContinuousStates(c, x, nx), fmi2OK, "fmi2SetContinuousStates", k);
         expect(fmi2GetEventIndicators(c, z, nz), fmi2OK, "fmi2GetEventIndicators", k);
@@ -286,15 +333,16 @@ static double euler(const struct model *m, fmi2Component c, double t, int steps,
                k);
         int crossed = 0;
         for (size_t i = 0; i < nz; i++) crossed |= (z[i] > 0.0) != (z_before[i] > 0.0);
-        if (crossed || enter) {
+        if (crossed || enter || time_event) {
             events++;
+            time_events += time_event;
             expect(fmi2EnterEventMode(c), fmi2OK, "fmi2EnterEventMode", k);
-            event_iteration(c, k);
+            *next = event_iteration(c, t, k);
             expect(fmi2GetEventIndicators(c, z, nz), fmi2OK, "fmi2GetEventIndicators", k);
         }
         memcpy(z_before, z, nz * sizeof z[0]);
         if (s % 50 == 0) {
-            expect(fmi2GetReal(c, m->outputs, 4, y), fmi2OK, "fmi2GetReal", k);
+            expect(fmi2GetReal(c, m->outputs, m->n_outputs, y), fmi2OK, "fmi2GetReal", k);
             expect(fmi2GetNominalsOfContinuousStates(c, dx, nx), fmi2OK, "fmi2GetNominalsOfContinuousStates", k);
         }
     }
@@ -332,18 +380,18 @@ static void me_life_cycles(const struct model *m, long cycles) {
             expect(fmi2SetDebugLogging(c, fmi2True, 1, all), fmi2OK, "fmi2SetDebugLogging", k);
         }
         me_initialize(m, c, k);
-        event_iteration(c, k);
-        double t = euler(m, c, 0.0, m->steps / 2, k);
+        double next = event_iteration(c, 0.0, k);
+        double t = euler(m, c, 0.0, &next, m->steps / 2, k);
         me_state_round_trip(c, k);
-        t = euler(m, c, t, m->steps - m->steps / 2, k);
+        t = euler(m, c, t, &next, m->steps - m->steps / 2, k);
         if (k % 7 == 0) {
             fmi2Real x[MAX_STATES + 1] = {0};
             expect(fmi2SetContinuousStates(c, x, m->nx + 1), fmi2Error, "fmi2SetContinuousStates(nx + 1)", k);
             expect(fmi2GetDerivatives(c, x, m->nx), fmi2OK, "fmi2GetDerivatives in Error", k);
             expect(fmi2Reset(c), fmi2OK, "fmi2Reset", k);
             me_initialize(m, c, k);
-            event_iteration(c, k);
-            t = euler(m, c, 0.0, 10, k);
+            next = event_iteration(c, 0.0, k);
+            t = euler(m, c, 0.0, &next, 10, k);
         }
         expect(fmi2Terminate(c), fmi2OK, "fmi2Terminate", k);
         fmi2FreeInstance(c);
@@ -351,69 +399,106 @@ static void me_life_cycles(const struct model *m, long cycles) {
     }
 }
 
-/* The inputs of the Model Exchange runs: MRDamper's 6.25 mm / 5 Hz stroke at
-   1 A (v, i and the acceleration a_in), the quarter car's 1 cm / 1.2 Hz road. */
-static void damper_drive(double t, fmi2Real u[3]) {
-    double w = 2.0 * 3.141592653589793 * 5.0, a = 6.25e-3;
-    u[0] = a * w * cos(w * t);
-    u[1] = 1.0;
-    u[2] = -a * w * w * sin(w * t);
+/* A "key=value" word of a model's specification; 0 where it is malformed. */
+static int parse_word(struct model *m, char *word) {
+    char *value = strchr(word, '=');
+    if (value == NULL) return 0;
+    *value++ = '\0';
+    unsigned vr;
+    struct drive d;
+    double x;
+    int n;
+    if (!strcmp(word, "name")) {
+        m->name = value;
+    } else if (!strcmp(word, "guid")) {
+        m->guid = value;
+    } else if (!strcmp(word, "set") && m->n_parameters < MAX_PARAMETERS &&
+               sscanf(value, "%u:%lf%n", &vr, &x, &n) == 2 && value[n] == '\0') {
+        m->parameters[m->n_parameters] = vr;
+        m->parameter_values[m->n_parameters++] = x;
+    } else if (!strcmp(word, "input") && m->n_inputs < MAX_INPUTS &&
+               sscanf(value, "%u:%lf:%lf:%lf:%lf%n", &vr, &d.offset, &d.amplitude, &d.frequency, &d.phase, &n) ==
+                   5 &&
+               value[n] == '\0') {
+        m->inputs[m->n_inputs] = vr;
+        m->drives[m->n_inputs++] = d;
+    } else if (!strcmp(word, "output") && m->n_outputs < MAX_OUTPUTS && sscanf(value, "%u%n", &vr, &n) == 1 &&
+               value[n] == '\0') {
+        m->outputs[m->n_outputs++] = vr;
+    } else if (!strcmp(word, "interpolates")) {
+        m->interpolates = atoi(value);
+    } else if (!strcmp(word, "directional")) {
+        m->directional = atoi(value);
+    } else if (!strcmp(word, "output_order")) {
+        m->output_order = atoi(value);
+    } else if (!strcmp(word, "states")) {
+        m->nx = (size_t)atol(value);
+    } else if (!strcmp(word, "indicators")) {
+        m->nz = (size_t)atol(value);
+    } else if (!strcmp(word, "h")) {
+        m->h = atof(value);
+    } else if (!strcmp(word, "steps")) {
+        m->steps = atoi(value);
+    } else {
+        return 0;
+    }
+    return 1;
 }
 
-static void car_drive(double t, fmi2Real u[3]) {
-    double w = 2.0 * 3.141592653589793 * 1.2, a = 0.01;
-    u[0] = a * cos(w * t);
-    u[1] = -a * w * sin(w * t);
+/* A model from its specification, words separated by spaces:
+   name=<model> guid=<GUID> set=<vr>:<value>... input=<vr>:<offset>:<amplitude>:<frequency>:<phase>...
+   output=<vr>... interpolates=<0|1> directional=<0|1> output_order=<n> states=<nx> indicators=<nz>
+   h=<Euler step> steps=<Euler steps a cycle> */
+static int parse_model(struct model *m, char *spec) {
+    memset(m, 0, sizeof *m);
+    for (char *word = strtok(spec, " "); word; word = strtok(NULL, " ")) {
+        if (!parse_word(m, word)) {
+            fprintf(stderr, "memory_check: cannot read \"%s\" of a model's specification\n", word);
+            return 0;
+        }
+    }
+    if (m->name == NULL || m->guid == NULL || m->n_outputs == 0 || m->nx > MAX_STATES || m->nz > MAX_INDICATORS ||
+        !(m->h > 0.0) || m->steps < 2) {
+        fprintf(stderr, "memory_check: %s: an incomplete specification (%zu outputs, %zu states, %zu indicators)\n",
+                m->name ? m->name : "?", m->n_outputs, m->nx, m->nz);
+        return 0;
+    }
+    return 1;
 }
 
 int main(int argc, char **argv) {
-    if (argc != 10) {
-        fprintf(stderr,
-                "usage: %s <GUID of MRDamper> <GUID of QuarterCar> <cycles> <states> <me_cycles> "
-                "<states of MRDamper> <indicators of MRDamper> <states of QuarterCar> <indicators of QuarterCar>\n",
-                argv[0]);
+    if (argc < 5 || argc - 4 > MAX_MODELS) {
+        fprintf(stderr, "usage: %s <cycles> <states> <me_cycles> <model specification>... (at most %d)\n", argv[0],
+                MAX_MODELS);
         return 2;
     }
-    long cycles = atol(argv[3]), states = atol(argv[4]), me_cycles = atol(argv[5]);
-    /* Value references from modelDescription/<Model>.toml: inputs v, i and f, v_m,
-       x, a; inputs x_r, v_r and x_s, a_s, f, i; Model Exchange inputs v, i, a_in
-       and x_r, v_r. The damper is not stiff: 1 ms Euler steps see the
-       hysteresis switch 3 times in 300 steps; the car's damper is (its
-       1e5 N.s/m near v = 0 on the 28.6 kg wheel), so its steps are 10 us. */
-    struct model models[2] = {
-        {"damper", argv[1], {1, 2}, {3, 4, 5, 6}, 113, 0.09, {1, 2, 10}, 3, damper_drive, 0, 0, 1e-3, 300},
-        {"car", argv[2], {1, 2}, {3, 7, 9, 10}, 220, 0.02, {1, 2}, 2, car_drive, 0, 0, 1e-5, 400},
-    };
-    models[0].nx = (size_t)atol(argv[6]);
-    models[0].nz = (size_t)atol(argv[7]);
-    models[1].nx = (size_t)atol(argv[8]);
-    models[1].nz = (size_t)atol(argv[9]);
-    for (int i = 0; i < 2; i++) {
-        if (models[i].nx == 0 || models[i].nx > MAX_STATES || models[i].nz > MAX_INDICATORS) {
-            fprintf(stderr, "memory_check: %s: %zu states, %zu indicators\n", models[i].name, models[i].nx,
-                    models[i].nz);
-            return 2;
-        }
+    long cycles = atol(argv[1]), states = atol(argv[2]), me_cycles = atol(argv[3]);
+    int n_models = argc - 4;
+    static struct model models[MAX_MODELS];
+    for (int i = 0; i < n_models; i++) {
+        if (!parse_model(&models[i], argv[4 + i])) return 2;
     }
-    long model_events[2] = {0, 0};
-    for (int i = 0; i < 2; i++) {
+    char summary[1024] = "";
+    for (int i = 0; i < n_models; i++) {
         refusals(&models[i]);
         life_cycles(&models[i], cycles);
         state_cycles(&models[i], states);
-        long before = events;
+        long before = events, time_before = time_events;
         me_life_cycles(&models[i], me_cycles);
-        model_events[i] = events - before;
         if (me_cycles > 0 && events == before) {
             fprintf(stderr, "memory_check: %s: no event in %ld Model Exchange cycles\n", models[i].name, me_cycles);
             failures++;
         }
+        size_t used = strlen(summary);
+        snprintf(summary + used, sizeof summary - used, "%s%ld %s (%ld time events)", i ? ", " : "",
+                 events - before, models[i].name, time_events - time_before);
     }
     if (failures) {
         fprintf(stderr, "memory_check: %d unexpected statuses\n", failures);
         return 1;
     }
     printf("memory_check: ok, %ld life cycles, %ld state cycles and %ld Model Exchange cycles per FMU (events handled: "
-           "%ld MRDamper, %ld QuarterCar), %ld calls, %ld log messages\n",
-           cycles, states, me_cycles, model_events[0], model_events[1], calls, messages);
+           "%s), %ld calls, %ld log messages\n",
+           cycles, states, me_cycles, summary, calls, messages);
     return 0;
 }

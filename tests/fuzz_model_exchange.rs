@@ -35,6 +35,8 @@
 //! at most; default 120), FUZZ_TIMEOUT_S (default 600), FUZZ_TRACE=1.
 
 mod common;
+#[path = "common/fuzz_support.rs"]
+mod fuzz_support;
 #[path = "common/me_description.rs"]
 mod me_description;
 #[path = "common/me_harness.rs"]
@@ -55,15 +57,15 @@ mod me_spec;
 mod model_exchange;
 
 use common::*;
+use fuzz_support::{env_number, on_threads, publish, runner, watchdog};
 use me_harness::{Counters, Harness, NOW, counters};
 use me_ops::op;
 use me_reference::{ALL_STATES, CS_ONLY, MeState, allowed, settable};
 use me_spec::Spec;
 use model_exchange::{ME_FUNCTIONS, MeArray};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::sync::{OnceLock, mpsc};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// The models of the registry that declare Model Exchange.
 fn specs() -> &'static [Spec] {
@@ -78,13 +80,6 @@ fn specs() -> &'static [Spec] {
     })
 }
 
-fn env_number(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
 /// Fuzzes one model: its summary, or why it failed.
 fn fuzz(spec: &'static Spec) -> Result<String, String> {
     let started = Instant::now();
@@ -95,17 +90,7 @@ fn fuzz(spec: &'static Spec) -> Result<String, String> {
     let index = spec.index;
     let (done_tx, done_rx) = mpsc::channel();
     let worker = std::thread::spawn(move || {
-        let config = Config {
-            cases,
-            max_shrink_iters: 200,
-            failure_persistence: None,
-            ..Config::default()
-        };
-        let mut seed_bytes = [0u8; 32];
-        seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
-        seed_bytes[8] = index as u8;
-        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes);
-        let mut runner = TestRunner::new_with_rng(config, rng);
+        let mut runner = runner(cases, seed, index);
         let directed = prop::bool::weighted(0.8);
         let strategy = (
             prop::collection::vec((op(), directed), 1..max_ops),
@@ -129,22 +114,13 @@ fn fuzz(spec: &'static Spec) -> Result<String, String> {
         let _ = done_tx.send(());
         (result, me_harness::COUNTERS.with(|c| c.get()))
     });
-    let limit = Duration::from_secs(env_number("FUZZ_TIMEOUT_S", 600));
-    if done_rx.recv_timeout(limit).is_err() {
-        return Err(format!(
-            "{name}: the fuzzer did not finish within {limit:?}: a call hangs: {}",
-            NOW.lock().unwrap().get(&index).cloned().unwrap_or_default()
-        ));
-    }
+    watchdog(&done_rx, name, index, &NOW)?;
     let (result, n) = worker.join().expect("the fuzzer thread");
     if let Err(e) = result {
         return Err(format!("{name}: {e}"));
     }
     let summary = summary(name, seed, cases, max_ops, &n, started);
-    eprintln!("{summary}");
-    let file =
-        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-me-{name}.txt"));
-    std::fs::write(file, summary.clone() + "\n").expect("writing the fuzz summary");
+    publish(&format!("fuzz-me-{name}"), &summary);
     Ok(summary)
 }
 
@@ -181,15 +157,7 @@ fn fuzz_every_model_exchange_fmu_against_the_reference_model() {
         !specs().is_empty(),
         "no model of the registry declares <ModelExchange>"
     );
-    let failures: Vec<String> = std::thread::scope(|scope| {
-        let runs: Vec<_> = specs()
-            .iter()
-            .map(|spec| scope.spawn(move || fuzz(spec)))
-            .collect();
-        runs.into_iter()
-            .filter_map(|run| run.join().expect("a fuzzer").err())
-            .collect()
-    });
+    let failures = on_threads(specs(), fuzz);
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 

@@ -37,12 +37,19 @@
 //! prints every sequence.
 
 mod common;
+#[path = "common/fuzz_support.rs"]
+mod fuzz_support;
 
 use common::declaration::ExitRefusal;
 use common::*;
+use fuzz_support::{
+    Arrays, Kind, Read, Val, arrays, attributes, env_number, get_values, getter, kind_of,
+    legal_table, log_fault, number_attribute, on_threads, publish, runner, set_values, setter,
+    trace_line, val, watchdog,
+};
 use mr_suspension::models::MODELS;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::TestCaseError;
 use std::cell::Cell;
 use std::collections::{BTreeMap, HashMap};
 use std::ffi::{CString, c_char, c_int, c_void};
@@ -51,14 +58,6 @@ use std::sync::{Mutex, OnceLock, mpsc};
 use std::time::{Duration, Instant};
 
 // ---- what an importer knows: the modelDescription.xml ------------------------------
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum Kind {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
 
 #[derive(Clone, Debug)]
 struct Var {
@@ -86,19 +85,6 @@ impl Description {
     fn parse(xml: &str) -> Self {
         use quick_xml::events::Event;
         let mut reader = quick_xml::Reader::from_str(xml);
-        let attributes = |e: &quick_xml::events::BytesStart| -> HashMap<String, String> {
-            e.attributes()
-                .map(|a| {
-                    let a = a.unwrap();
-                    (
-                        a.key.as_ref().to_string(),
-                        a.normalized_value(quick_xml::XmlVersion::Explicit1_0)
-                            .unwrap()
-                            .into_owned(),
-                    )
-                })
-                .collect()
-        };
         let (mut guid, mut vars, mut categories) = (String::new(), Vec::new(), Vec::new());
         let (mut provides_directional_derivative, mut max_output_derivative_order) = (false, 0);
         let mut open: Option<HashMap<String, String>> = None;
@@ -129,19 +115,8 @@ impl Description {
                 "ScalarVariable" if !empty => open = Some(a),
                 name @ ("Real" | "Integer" | "Boolean" | "String") => {
                     let Some(sv) = &open else { continue };
-                    let kind = match name {
-                        "Real" => Kind::Real,
-                        "Integer" => Kind::Integer,
-                        "Boolean" => Kind::Boolean,
-                        _ => Kind::String,
-                    };
-                    let number = |key: &str, default: f64| {
-                        a.get(key).map_or(default, |s| match s.as_str() {
-                            "true" => 1.0,
-                            "false" => 0.0,
-                            s => s.parse().unwrap(),
-                        })
-                    };
+                    let kind = kind_of(name);
+                    let number = |key: &str, default: f64| number_attribute(&a, key, default);
                     vars.push(Var {
                         name: sv["name"].clone(),
                         vr: sv["valueReference"].parse().unwrap(),
@@ -237,34 +212,16 @@ impl Spec {
             "{}: too many kinds of failure to count",
             model.identifier()
         );
-        // Listed values, or the start value, half and one and a half of it,
-        // within the declared range.
-        let legal = desc
-            .vars
-            .iter()
-            .filter(|v| {
-                matches!(v.kind, Kind::Real | Kind::Integer)
-                    && matches!(v.causality.as_str(), "parameter" | "input")
-            })
-            .filter_map(|v| {
-                let values = match testing.values.get(&v.name) {
-                    Some(listed) => listed.clone(),
-                    None => {
-                        let start = v.start?;
-                        [start, 0.5 * start, 1.5 * start]
-                            .iter()
-                            .map(|x| x.clamp(v.min, v.max))
-                            .collect()
-                    }
-                };
-                Some((v.name.clone(), values))
-            })
-            .collect();
         Self {
             index,
             model,
+            legal: legal_table(
+                &testing.values,
+                desc.vars
+                    .iter()
+                    .map(|v| (&*v.name, v.kind, &*v.causality, v.start, (v.min, v.max))),
+            ),
             desc,
-            legal,
             fresh: OnceLock::new(),
         }
     }
@@ -289,29 +246,12 @@ impl Spec {
 
     /// The value of a `Val` pick for variable `v`.
     fn value(&self, v: &Var, pick: Val) -> f64 {
-        let huge = self.model.testing.huge;
-        let legal = self
-            .legal
-            .get(&v.name)
-            .cloned()
-            .unwrap_or_else(|| vec![v.start.unwrap_or(0.0), 1.0]);
-        match pick {
-            Val::Legal(k) => legal[k % legal.len()],
-            Val::Nan => f64::NAN,
-            Val::Inf => f64::INFINITY,
-            Val::NegInf => f64::NEG_INFINITY,
-            Val::BelowMin if v.min.is_finite() => {
-                if v.min == 0.0 {
-                    -1e-3
-                } else {
-                    v.min - 0.5 * v.min.abs()
-                }
-            }
-            // Legal but absurd: the physics decides (documented failures only).
-            Val::BelowMin => -huge,
-            Val::AboveMax if v.max.is_finite() => v.max + 0.5 * v.max.abs().max(1.0),
-            Val::AboveMax | Val::Huge => huge,
-        }
+        pick.value(
+            self.legal.get(&v.name),
+            v.start,
+            (v.min, v.max),
+            self.model.testing.huge,
+        )
     }
 
     /// The documented checks of fmi2ExitInitializationMode (the html's "FMI
@@ -478,29 +418,6 @@ impl Snapshot {
 
 // ---- random operations ----------------------------------------------------------------
 
-#[derive(Clone, Copy, Debug)]
-enum Val {
-    Legal(usize),
-    Nan,
-    Inf,
-    NegInf,
-    BelowMin,
-    AboveMax,
-    Huge,
-}
-
-fn val() -> impl Strategy<Value = Val> {
-    prop_oneof![
-        40 => any::<usize>().prop_map(Val::Legal),
-        1 => Just(Val::Nan),
-        1 => Just(Val::Inf),
-        1 => Just(Val::NegInf),
-        2 => Just(Val::BelowMin),
-        2 => Just(Val::AboveMax),
-        1 => Just(Val::Huge),
-    ]
-}
-
 /// A value reference: one of the declared ones of the type accessed, or not.
 #[derive(Clone, Copy, Debug)]
 enum VrPick {
@@ -518,27 +435,6 @@ fn vr_pick() -> impl Strategy<Value = VrPick> {
         12 => any::<usize>().prop_map(VrPick::Declared),
         2 => any::<usize>().prop_map(VrPick::AnyType),
         1 => prop_oneof![Just(0u32), Just(999), Just(u32::MAX), Just(123456)].prop_map(VrPick::Raw),
-    ]
-}
-
-/// How the arrays of an array call are passed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Arrays {
-    Valid,
-    /// n = 0 with NULL arrays (legal).
-    EmptyNull,
-    /// n > 0 with the value-reference array NULL.
-    NullVr,
-    /// n > 0 with the value array NULL.
-    NullValue,
-}
-
-fn arrays() -> impl Strategy<Value = Arrays> {
-    prop_oneof![
-        30 => Just(Arrays::Valid),
-        2 => Just(Arrays::EmptyNull),
-        1 => Just(Arrays::NullVr),
-        1 => Just(Arrays::NullValue),
     ]
 }
 
@@ -847,24 +743,19 @@ impl Harness {
             n.slowest_us = n.slowest_us.max(took.as_micros() as u64);
         });
         let log = self.sim.log.take();
-        self.trace.push(format!(
-            "{function} -> {status} (expected {expect:?}, model state {:?}, t = {}){}",
+        self.trace.push(trace_line(
+            function,
+            status,
+            expect,
             self.model.st,
             self.model.time,
-            log.iter()
-                .map(|e| format!(" [{}]", e.message))
-                .collect::<String>()
+            &log,
         ));
         if took > SLOWEST_CALL {
             return Err(self.fail(format!("{function} took {took:?}")));
         }
-        for e in &log {
-            if e.message.contains("internal error (panic") {
-                return Err(self.fail(format!("a panic inside the FMU: {e:?}")));
-            }
-            if e.format != "%s" {
-                return Err(self.fail(format!("a message not passed as \"%s\": {e:?}")));
-            }
+        if let Some(fault) = log_fault(&log) {
+            return Err(self.fail(fault));
         }
         let errors: Vec<&LogEntry> = log
             .iter()
@@ -1638,43 +1529,8 @@ impl Harness {
     ) -> Result<(), TestCaseError> {
         let function = setter(kind);
         let expect = self.expect_set(kind, pairs, arrays);
-        let vrs: Vec<u32> = pairs.iter().map(|p| p.0).collect();
-        let n = if arrays == Arrays::EmptyNull {
-            0
-        } else {
-            vrs.len()
-        };
-        let vr_ptr = if n == 0 || arrays == Arrays::NullVr {
-            null()
-        } else {
-            vrs.as_ptr()
-        };
-        let null_value = n == 0 || arrays == Arrays::NullValue;
-        let reals: Vec<f64> = pairs.iter().map(|p| p.1).collect();
-        let ints: Vec<c_int> = pairs.iter().map(|p| p.1 as c_int).collect();
-        let status = self.call(function, expect, |s| unsafe {
-            // SAFETY: arrays of n elements, or NULL.
-            match kind {
-                Kind::Real => (fmi().fmi2SetReal)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value { null() } else { reals.as_ptr() },
-                ),
-                Kind::Integer => (fmi().fmi2SetInteger)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value { null() } else { ints.as_ptr() },
-                ),
-                _ => (fmi().fmi2SetBoolean)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value { null() } else { ints.as_ptr() },
-                ),
-            }
-        })?;
+        let status = self.call(function, expect, |s| set_values(s, kind, pairs, arrays))?;
+        let n = arrays.n(pairs.len());
         if status == OK && n > 0 {
             self.apply_set(kind, pairs);
         }
@@ -1685,54 +1541,11 @@ impl Harness {
         let function = getter(kind);
         let vrs: Vec<u32> = picks.iter().map(|&p| self.resolve(kind, p)).collect();
         let expect = self.expect_get(kind, &vrs, arrays);
-        let n = if arrays == Arrays::EmptyNull {
-            0
-        } else {
-            vrs.len()
-        };
-        let vr_ptr = if n == 0 || arrays == Arrays::NullVr {
-            null()
-        } else {
-            vrs.as_ptr()
-        };
-        let null_value = n == 0 || arrays == Arrays::NullValue;
-        let mut reals = vec![f64::NAN; n];
-        let mut ints = vec![i32::MIN; n];
-        let status = self.call(function, expect, |s| unsafe {
-            // SAFETY: arrays of n elements, or NULL.
-            match kind {
-                Kind::Real => (fmi().fmi2GetReal)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value {
-                        null_mut()
-                    } else {
-                        reals.as_mut_ptr()
-                    },
-                ),
-                Kind::Integer => (fmi().fmi2GetInteger)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value {
-                        null_mut()
-                    } else {
-                        ints.as_mut_ptr()
-                    },
-                ),
-                _ => (fmi().fmi2GetBoolean)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value {
-                        null_mut()
-                    } else {
-                        ints.as_mut_ptr()
-                    },
-                ),
-            }
+        let mut read = Read::new(arrays.n(vrs.len()));
+        let status = self.call(function, expect, |s| {
+            get_values(s, kind, &vrs, arrays, &mut read)
         })?;
+        let Read { reals, ints } = read;
         if status == OK {
             match kind {
                 Kind::Real => {
@@ -2062,24 +1875,6 @@ impl Harness {
     }
 }
 
-fn setter(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Real => "fmi2SetReal",
-        Kind::Integer => "fmi2SetInteger",
-        Kind::Boolean => "fmi2SetBoolean",
-        Kind::String => "fmi2SetString",
-    }
-}
-
-fn getter(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Real => "fmi2GetReal",
-        Kind::Integer => "fmi2GetInteger",
-        Kind::Boolean => "fmi2GetBoolean",
-        Kind::String => "fmi2GetString",
-    }
-}
-
 /// Every variable's value, bit for bit.
 fn all_values(spec: &Spec, sim: &mut Sim) -> Vec<u64> {
     let ids = |k| spec.desc.of(k).iter().map(|v| v.vr).collect::<Vec<_>>();
@@ -2151,13 +1946,6 @@ fn foreign_state(index: usize) -> Vec<u8> {
     bytes
 }
 
-fn env_number(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
 /// Fuzzes the model `index` of `MODELS`: its summary, or why it failed.
 fn fuzz(index: usize) -> Result<String, String> {
     let started = Instant::now();
@@ -2169,17 +1957,7 @@ fn fuzz(index: usize) -> Result<String, String> {
     let foreign = foreign_state(index);
     let (done_tx, done_rx) = mpsc::channel();
     let worker = std::thread::spawn(move || {
-        let config = Config {
-            cases,
-            max_shrink_iters: 200,
-            failure_persistence: None,
-            ..Config::default()
-        };
-        let mut seed_bytes = [0u8; 32];
-        seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
-        seed_bytes[8] = index as u8;
-        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes);
-        let mut runner = TestRunner::new_with_rng(config, rng);
+        let mut runner = runner(cases, seed, index);
         let directed = prop::bool::weighted(0.8);
         let strategy = (
             prop::collection::vec((op(), directed), 1..max_ops),
@@ -2203,14 +1981,7 @@ fn fuzz(index: usize) -> Result<String, String> {
         let _ = done_tx.send(());
         (result, COUNTERS.with(|c| c.get()))
     });
-    // A watchdog: a hanging call fails the test instead of blocking CI.
-    let limit = Duration::from_secs(env_number("FUZZ_TIMEOUT_S", 600));
-    if done_rx.recv_timeout(limit).is_err() {
-        return Err(format!(
-            "{name}: the fuzzer did not finish within {limit:?}: a call hangs: {}",
-            NOW.lock().unwrap().get(&index).cloned().unwrap_or_default()
-        ));
-    }
+    watchdog(&done_rx, name, index, &NOW)?;
     let (result, n) = worker.join().expect("the fuzzer thread");
     if let Err(e) = result {
         return Err(format!("{name}: {e}"));
@@ -2236,10 +2007,7 @@ fn fuzz(index: usize) -> Result<String, String> {
         n.slowest_us as f64 * 1e-3,
         started.elapsed().as_secs_f64()
     );
-    eprintln!("{summary}");
-    // ./test.sh prints this after cargo test (which hides a passing test's output).
-    let file = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-{name}.txt"));
-    std::fs::write(file, summary.clone() + "\n").expect("writing the fuzz summary");
+    publish(&format!("fuzz-{name}"), &summary);
     Ok(summary)
 }
 
@@ -2247,14 +2015,7 @@ fn fuzz(index: usize) -> Result<String, String> {
 #[test]
 fn fuzz_every_model_against_the_reference_model() {
     assert!(!MODELS.is_empty());
-    let failures: Vec<String> = std::thread::scope(|scope| {
-        let runs: Vec<_> = (0..MODELS.len())
-            .map(|index| scope.spawn(move || fuzz(index)))
-            .collect();
-        runs.into_iter()
-            .filter_map(|run| run.join().expect("a fuzzer").err())
-            .collect()
-    });
+    let failures = on_threads(0..MODELS.len(), fuzz);
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 

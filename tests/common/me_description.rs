@@ -6,15 +6,10 @@
 //! (FMI 2.0 sections 2.2.7 and 2.2.8).
 #![allow(dead_code)]
 
+use crate::fuzz_support::{attributes, kind_of, number_attribute};
 use std::collections::HashMap;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Kind {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
+pub use crate::fuzz_support::Kind;
 
 #[derive(Clone, Debug)]
 pub struct Var {
@@ -45,20 +40,6 @@ pub struct MeDescription {
     pub states: Vec<u32>,
     /// The value references of their derivatives, in the same order.
     pub derivatives: Vec<u32>,
-}
-
-fn attributes(e: &quick_xml::events::BytesStart) -> HashMap<String, String> {
-    e.attributes()
-        .map(|a| {
-            let a = a.unwrap();
-            (
-                a.key.as_ref().to_string(),
-                a.normalized_value(quick_xml::XmlVersion::Explicit1_0)
-                    .unwrap()
-                    .into_owned(),
-            )
-        })
-        .collect()
 }
 
 impl MeDescription {
@@ -115,19 +96,8 @@ impl MeDescription {
                 "ScalarVariable" if !empty => open = Some(a),
                 name @ ("Real" | "Integer" | "Boolean" | "String") => {
                     let Some(sv) = &open else { continue };
-                    let kind = match name {
-                        "Real" => Kind::Real,
-                        "Integer" => Kind::Integer,
-                        "Boolean" => Kind::Boolean,
-                        _ => Kind::String,
-                    };
-                    let number = |key: &str, default: f64| {
-                        a.get(key).map_or(default, |s| match s.as_str() {
-                            "true" => 1.0,
-                            "false" => 0.0,
-                            s => s.parse().unwrap(),
-                        })
-                    };
+                    let kind = kind_of(name);
+                    let number = |key: &str, default: f64| number_attribute(&a, key, default);
                     d.vars.push(Var {
                         name: sv["name"].clone(),
                         vr: sv["valueReference"].parse().unwrap(),

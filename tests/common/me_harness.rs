@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 use crate::common::{DISCARD, ERROR, LogEntry, OK, Sim, Status, WARNING};
+use crate::fuzz_support::{log_fault, trace_line};
 use crate::me_description::Kind;
 use crate::me_reference::{MeState, allowed, next_state};
 use crate::me_spec::{Snapshot, Spec};
@@ -181,24 +182,19 @@ impl Harness {
             n.slowest_us = n.slowest_us.max(took.as_micros() as u64);
         });
         let log = self.sim.log.take();
-        self.trace.push(format!(
-            "{function} -> {status} (expected {expect:?}, model state {:?}, t = {}){}",
+        self.trace.push(trace_line(
+            function,
+            status,
+            expect,
             self.model.st,
             self.model.time,
-            log.iter()
-                .map(|e| format!(" [{}]", e.message))
-                .collect::<String>()
+            &log,
         ));
         if took > SLOWEST_CALL {
             return Err(self.fail(format!("{function} took {took:?}")));
         }
-        for e in &log {
-            if e.message.contains("internal error (panic") {
-                return Err(self.fail(format!("a panic inside the FMU: {e:?}")));
-            }
-            if e.format != "%s" {
-                return Err(self.fail(format!("a message not passed as \"%s\": {e:?}")));
-            }
+        if let Some(fault) = log_fault(&log) {
+            return Err(self.fail(fault));
         }
         let errors: Vec<&LogEntry> = log
             .iter()

@@ -5,14 +5,13 @@
 //! checked against what was set.
 #![allow(dead_code)]
 
-use crate::common::{OK, fmi};
+use crate::common::OK;
+use crate::fuzz_support::{Read, get_values, getter, set_values, setter};
 use crate::me_description::{Kind, Var};
 use crate::me_harness::{Expect, Harness, error, ok};
 use crate::me_ops::{Arrays, Val, VrPick};
 use crate::me_reference::{MeState::*, allowed, settable};
 use proptest::test_runner::TestCaseError;
-use std::ffi::c_int;
-use std::ptr::{null, null_mut};
 
 type R = Result<(), TestCaseError>;
 
@@ -99,43 +98,8 @@ impl Harness {
     pub fn set(&mut self, kind: Kind, pairs: &[(u32, f64)], arrays: Arrays) -> R {
         let function = setter(kind);
         let expect = self.expect_set(kind, pairs, arrays);
-        let vrs: Vec<u32> = pairs.iter().map(|p| p.0).collect();
-        let n = if arrays == Arrays::EmptyNull {
-            0
-        } else {
-            vrs.len()
-        };
-        let vr_ptr = if n == 0 || arrays == Arrays::NullVr {
-            null()
-        } else {
-            vrs.as_ptr()
-        };
-        let null_value = n == 0 || arrays == Arrays::NullValue;
-        let reals: Vec<f64> = pairs.iter().map(|p| p.1).collect();
-        let ints: Vec<c_int> = pairs.iter().map(|p| p.1 as c_int).collect();
-        let status = self.call(function, expect, |s| unsafe {
-            // SAFETY: arrays of n elements, or NULL.
-            match kind {
-                Kind::Real => (fmi().fmi2SetReal)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value { null() } else { reals.as_ptr() },
-                ),
-                Kind::Integer => (fmi().fmi2SetInteger)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value { null() } else { ints.as_ptr() },
-                ),
-                _ => (fmi().fmi2SetBoolean)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value { null() } else { ints.as_ptr() },
-                ),
-            }
-        })?;
+        let status = self.call(function, expect, |s| set_values(s, kind, pairs, arrays))?;
+        let n = arrays.n(pairs.len());
         if status == OK && n > 0 {
             for &(vr, x) in pairs {
                 let x = if kind == Kind::Boolean {
@@ -173,54 +137,12 @@ impl Harness {
             Arrays::Valid if self.model.st == Error => ok(),
             Arrays::Valid => Expect::OkOrPhysical,
         };
-        let n = if arrays == Arrays::EmptyNull {
-            0
-        } else {
-            vrs.len()
-        };
-        let vr_ptr = if n == 0 || arrays == Arrays::NullVr {
-            null()
-        } else {
-            vrs.as_ptr()
-        };
-        let null_value = n == 0 || arrays == Arrays::NullValue;
-        let mut reals = vec![f64::NAN; n];
-        let mut ints = vec![i32::MIN; n];
-        let status = self.call(function, then, |s| unsafe {
-            // SAFETY: arrays of n elements, or NULL.
-            match kind {
-                Kind::Real => (fmi().fmi2GetReal)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value {
-                        null_mut()
-                    } else {
-                        reals.as_mut_ptr()
-                    },
-                ),
-                Kind::Integer => (fmi().fmi2GetInteger)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value {
-                        null_mut()
-                    } else {
-                        ints.as_mut_ptr()
-                    },
-                ),
-                _ => (fmi().fmi2GetBoolean)(
-                    s.c,
-                    vr_ptr,
-                    n,
-                    if null_value {
-                        null_mut()
-                    } else {
-                        ints.as_mut_ptr()
-                    },
-                ),
-            }
+        let n = arrays.n(vrs.len());
+        let mut read = Read::new(n);
+        let status = self.call(function, then, |s| {
+            get_values(s, kind, &vrs, arrays, &mut read)
         })?;
+        let Read { reals, ints } = read;
         if status != OK || n == 0 {
             return Ok(());
         }
@@ -241,23 +163,5 @@ impl Harness {
             }
         }
         Ok(())
-    }
-}
-
-pub fn setter(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Real => "fmi2SetReal",
-        Kind::Integer => "fmi2SetInteger",
-        Kind::Boolean => "fmi2SetBoolean",
-        Kind::String => "fmi2SetString",
-    }
-}
-
-pub fn getter(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Real => "fmi2GetReal",
-        Kind::Integer => "fmi2GetInteger",
-        Kind::Boolean => "fmi2GetBoolean",
-        Kind::String => "fmi2GetString",
     }
 }

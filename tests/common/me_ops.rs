@@ -4,31 +4,9 @@
 //! integration an importer makes (explicit Euler steps with event handling).
 #![allow(dead_code)]
 
+pub use crate::fuzz_support::{Arrays, Val, arrays, val};
 use crate::model_exchange::{Count, MeArray};
 use proptest::prelude::*;
-
-#[derive(Clone, Copy, Debug)]
-pub enum Val {
-    Legal(usize),
-    Nan,
-    Inf,
-    NegInf,
-    BelowMin,
-    AboveMax,
-    Huge,
-}
-
-pub fn val() -> impl Strategy<Value = Val> {
-    prop_oneof![
-        40 => any::<usize>().prop_map(Val::Legal),
-        1 => Just(Val::Nan),
-        1 => Just(Val::Inf),
-        1 => Just(Val::NegInf),
-        2 => Just(Val::BelowMin),
-        2 => Just(Val::AboveMax),
-        1 => Just(Val::Huge),
-    ]
-}
 
 /// A value reference: one of the declared ones of the type accessed, or not.
 #[derive(Clone, Copy, Debug)]
@@ -50,27 +28,6 @@ pub fn vr_pick() -> impl Strategy<Value = VrPick> {
         6 => any::<usize>().prop_map(VrPick::StateOrDerivative),
         2 => any::<usize>().prop_map(VrPick::AnyType),
         1 => prop_oneof![Just(0u32), Just(999), Just(u32::MAX)].prop_map(VrPick::Raw),
-    ]
-}
-
-/// How the arrays of fmi2Set*/fmi2Get* are passed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Arrays {
-    Valid,
-    /// n = 0 with NULL arrays (legal).
-    EmptyNull,
-    /// n > 0 with the value-reference array NULL.
-    NullVr,
-    /// n > 0 with the value array NULL.
-    NullValue,
-}
-
-pub fn arrays() -> impl Strategy<Value = Arrays> {
-    prop_oneof![
-        30 => Just(Arrays::Valid),
-        2 => Just(Arrays::EmptyNull),
-        1 => Just(Arrays::NullVr),
-        1 => Just(Arrays::NullValue),
     ]
 }
 

@@ -7,6 +7,7 @@
 #![allow(dead_code)]
 
 use crate::common::Declared;
+use crate::fuzz_support::legal_table;
 use crate::me_description::{Kind, MeDescription, Var};
 use crate::me_ops::Val;
 use crate::me_reference::MeState;
@@ -32,34 +33,16 @@ impl Spec {
     pub fn new(index: usize, model: &'static Declared) -> Self {
         let desc = MeDescription::parse(model.model.info.model_description_xml);
         let testing = &model.testing;
-        // Listed values, or the start value, half and one and a half of it,
-        // within the declared range.
-        let legal = desc
-            .vars
-            .iter()
-            .filter(|v| {
-                matches!(v.kind, Kind::Real | Kind::Integer)
-                    && matches!(v.causality.as_str(), "parameter" | "input")
-            })
-            .filter_map(|v| {
-                let values = match testing.values.get(&v.name) {
-                    Some(listed) => listed.clone(),
-                    None => {
-                        let start = v.start?;
-                        [start, 0.5 * start, 1.5 * start]
-                            .iter()
-                            .map(|x| x.clamp(v.min, v.max))
-                            .collect()
-                    }
-                };
-                Some((v.name.clone(), values))
-            })
-            .collect();
         Self {
             index,
             model,
+            legal: legal_table(
+                &testing.values,
+                desc.vars
+                    .iter()
+                    .map(|v| (&*v.name, v.kind, &*v.causality, v.start, (v.min, v.max))),
+            ),
             desc,
-            legal,
             exit_refusals: exit_refusals(model),
             fresh: OnceLock::new(),
         }
@@ -79,28 +62,12 @@ impl Spec {
 
     /// The value of a `Val` pick for variable `v`.
     pub fn value(&self, v: &Var, pick: Val) -> f64 {
-        let huge = self.model.testing.huge;
-        let legal = self
-            .legal
-            .get(&v.name)
-            .cloned()
-            .unwrap_or_else(|| vec![v.start.unwrap_or(0.0), 1.0]);
-        match pick {
-            Val::Legal(k) => legal[k % legal.len()],
-            Val::Nan => f64::NAN,
-            Val::Inf => f64::INFINITY,
-            Val::NegInf => f64::NEG_INFINITY,
-            Val::BelowMin if v.min.is_finite() => {
-                if v.min == 0.0 {
-                    -1e-3
-                } else {
-                    v.min - 0.5 * v.min.abs()
-                }
-            }
-            Val::BelowMin => -huge,
-            Val::AboveMax if v.max.is_finite() => v.max + 0.5 * v.max.abs().max(1.0),
-            Val::AboveMax | Val::Huge => huge,
-        }
+        pick.value(
+            self.legal.get(&v.name),
+            v.start,
+            (v.min, v.max),
+            self.model.testing.huge,
+        )
     }
 
     /// The documented checks of fmi2ExitInitializationMode (the

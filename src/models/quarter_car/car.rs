@@ -31,16 +31,32 @@ pub(super) fn check_parameters(vars: &Variables) -> Result<(), String> {
     })
 }
 
+/// The control law `control` selects: 1 (eq. 8) is the default arm, since values outside
+/// the declared 0 to 4 are refused when set.
 fn control(vars: &Variables) -> Control {
-    if vars.control == 0 {
-        Control::Passive {
+    let max_current = vars.i_max;
+    match vars.control {
+        0 => Control::Passive {
             current: vars.i_passive,
-        }
-    } else {
-        Control::Skyhook {
+        },
+        2 => Control::Groundhook {
+            gain: vars.k_gnd,
+            max_current,
+        },
+        3 => Control::Hybrid {
+            sky_gain: vars.k_sky,
+            ground_gain: vars.k_gnd,
+            blend: vars.hybrid_alpha,
+            max_current,
+        },
+        4 => Control::ContinuousSkyhook {
+            gain: vars.k_sky_c,
+            max_current,
+        },
+        _ => Control::Skyhook {
             gain: vars.k_sky,
-            max_current: vars.i_max,
-        }
+            max_current,
+        },
     }
 }
 

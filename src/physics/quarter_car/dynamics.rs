@@ -124,7 +124,7 @@ impl QuarterCar {
                 // Gradient of f with respect to the state.
                 let mut df = [0.0; STATES];
                 df[V_S] = -fo.dforce_dvelocity + fo.dforce_dsprung_velocity;
-                df[V_U] = fo.dforce_dvelocity;
+                df[V_U] = fo.dforce_dvelocity + fo.dforce_dunsprung_velocity;
                 df[PEAK_VELOCITY] = fo.dforce_dpeak_velocity;
                 let mut da_s = [0.0; STATES];
                 let mut da_u = [0.0; STATES];
@@ -223,22 +223,50 @@ mod tests {
 
     #[test]
     fn analytic_jacobian_matches_finite_differences() {
+        // The sample state is in rebound with the body up and the wheel down,
+        // where every controller's current is on and below its limit, so its
+        // dependence on v_s and v_u enters; its mirror image is in compression.
+        let mut mirrored = -sample_state();
+        mirrored[PEAK_VELOCITY] = sample_state()[PEAK_VELOCITY];
         for control in CONTROLS {
             let q = car(control);
-            for mode in [
-                Mode::Moving {
-                    branch: Branch::Decelerating,
-                    side: Side::Rebound,
-                },
-                Mode::Moving {
-                    branch: Branch::Accelerating,
-                    side: Side::Rebound,
-                },
-                Mode::Locked {
-                    branch: Branch::Accelerating,
-                },
+            for (mode, y) in [
+                (
+                    Mode::Moving {
+                        branch: Branch::Decelerating,
+                        side: Side::Rebound,
+                    },
+                    sample_state(),
+                ),
+                (
+                    Mode::Moving {
+                        branch: Branch::Accelerating,
+                        side: Side::Rebound,
+                    },
+                    sample_state(),
+                ),
+                (
+                    Mode::Moving {
+                        branch: Branch::Accelerating,
+                        side: Side::Compression,
+                    },
+                    mirrored,
+                ),
+                (
+                    Mode::Locked {
+                        branch: Branch::Accelerating,
+                    },
+                    sample_state(),
+                ),
             ] {
-                let y = sample_state();
+                if let Mode::Moving { side, .. } = mode {
+                    let current = q.current(&y, side).value;
+                    assert!(
+                        current > 0.0 && current < control.max_current()
+                            || matches!(control, Control::Passive { .. }),
+                        "{control:?} {mode:?}: current {current} not in the proportional range"
+                    );
+                }
                 let t = 0.3;
                 let (j, dfdt) = q.jacobian(&mode, t, &y);
                 for c in 0..STATES {
@@ -252,7 +280,7 @@ mod tests {
                         let scale = column[r].abs().max(j[(r, c)].abs()).max(1.0);
                         assert!(
                             (column[r] - j[(r, c)]).abs() < 1e-5 * scale,
-                            "{mode:?} d{r}/d{c}: fd {} analytic {}",
+                            "{control:?} {mode:?} d{r}/d{c}: fd {} analytic {}",
                             column[r],
                             j[(r, c)]
                         );

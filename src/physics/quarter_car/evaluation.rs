@@ -12,7 +12,8 @@ pub struct Evaluation {
     pub unsprung_acceleration: f64,
     pub damper_force: f64,
     /// The coil current; while locked, the duty-cycle average of the ideal
-    /// on-off switch that holds the lock (the Filippov weight times the on-current).
+    /// on-off switch that holds the lock (the two sides' currents weighted by
+    /// the Filippov weights).
     pub current: f64,
     pub control_state: ControlState,
     /// Eq. 6 before the filter.
@@ -32,15 +33,15 @@ impl QuarterCar {
                 let v = y[V_U] - y[V_S];
                 let x = y[X_U] - y[X_S];
                 // The outputs need no derivatives: the force alone, as in rhs.
-                let (current, on, _) = self.current(y[V_S], side);
+                let current = self.current(y, side);
                 let force = self.force_value(y, branch, side, v);
                 let (a_s, a_u) = self.accelerations_on(x_i, v_i, y, force);
                 Evaluation {
                     sprung_acceleration: a_s,
                     unsprung_acceleration: a_u,
                     damper_force: force,
-                    current,
-                    control_state: self.control_state(current, on),
+                    current: current.value,
+                    control_state: self.control_state(current.value, current.on),
                     raw_peak_velocity: instantaneous_peak_velocity(x, v, a_u - a_s),
                     tire_force,
                     road: (x_i, v_i, a_i),
@@ -54,7 +55,7 @@ impl QuarterCar {
                     sprung_acceleration: a,
                     unsprung_acceleration: a,
                     damper_force: force,
-                    current: duty.weight * duty.on.current,
+                    current: duty.current(),
                     control_state: ControlState::Locked,
                     raw_peak_velocity: 0.0,
                     tire_force,
@@ -99,13 +100,13 @@ impl QuarterCar {
         let (x_i, v_i, _) = road;
         let tire_force = -self.tire_damping * (y[V_U] - v_i) - self.tire_stiffness * (y[X_U] - x_i);
         let (a_s, a_u) = (dydt[V_S], dydt[V_U]);
-        let (current, on, _) = self.current(y[V_S], side);
+        let current = self.current(y, side);
         Evaluation {
             sprung_acceleration: a_s,
             unsprung_acceleration: a_u,
             damper_force: self.sprung_mass * a_s + self.suspension_stiffness * (y[X_S] - y[X_U]),
-            current,
-            control_state: self.control_state(current, on),
+            current: current.value,
+            control_state: self.control_state(current.value, current.on),
             raw_peak_velocity: instantaneous_peak_velocity(
                 y[X_U] - y[X_S],
                 y[V_U] - y[V_S],

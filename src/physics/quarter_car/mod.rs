@@ -1,6 +1,7 @@
 //! The 2-DOF quarter car of eq. 7 with the MR damper of eqs. 1-6 as its
-//! suspension damper, skyhook on-off control (eq. 8) or a constant current,
-//! written as a hybrid system for the solver.
+//! suspension damper, under skyhook on-off control (eq. 8), groundhook, their
+//! hybrid, the continuous skyhook or a constant current, written as a hybrid
+//! system for the solver.
 //!
 //! Signs (docs/MODEL.md#quarter-car-signs): displacements from static equilibrium, up positive;
 //! the damper's relative velocity `v = v_u - v_s` is positive in compression
@@ -17,8 +18,8 @@
 //!
 //! Discrete state ([`Mode`]): the hysteresis branch, a relay that switches
 //! where the piston acceleration computed on the current branch turns against
-//! it; and, under skyhook control, the side of `v = 0` that sets the current
-//! (eq. 8 switches it where `v` changes sign). At `v = 0` the two sides' forces
+//! it; and, under the on-off laws (skyhook, groundhook, hybrid), the side of
+//! `v = 0` that sets the current (they switch it where `v` changes sign). At `v = 0` the two sides' forces
 //! can both push `v` back to zero; the damper then locks (Filippov sliding):
 //! `v` is held at zero while the force that keeps it there lies between the
 //! two sides' forces, and the lock ends where it leaves that interval.
@@ -74,14 +75,14 @@ pub struct QuarterCar {
     pub control: Control,
     pub road: Road,
     /// The damper's current factors at the passive current, and the constants
-    /// the skyhook current's factors need (computed in [`QuarterCar::new`]).
+    /// the controlled current's factors need (computed in [`QuarterCar::new`]).
     prepared: Prepared,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Prepared {
     offsets: [f64; 2],
-    /// The factors at the passive current, or at the skyhook's two most
+    /// The factors at the passive current, or at the control law's two most
     /// frequent currents: off (0) and saturated (`max_current`).
     passive: Option<CurrentFactors>,
     off: CurrentFactors,
@@ -107,7 +108,7 @@ impl QuarterCar {
             Control::Passive { current } => {
                 (Some(current_factors(&damper, current, &offsets)), 0.0)
             }
-            Control::Skyhook { max_current, .. } => (None, max_current),
+            _ => (None, control.max_current()),
         };
         let off = current_factors(&damper, 0.0, &offsets);
         let saturated = current_factors(&damper, saturated, &offsets);
@@ -134,8 +135,9 @@ impl QuarterCar {
         self.sprung_mass + self.unsprung_mass
     }
 
-    fn is_skyhook(&self) -> bool {
-        matches!(self.control, Control::Skyhook { .. })
+    /// Whether the current jumps at `v = 0` (see [`Control::switches_at_zero_velocity`]).
+    fn has_side_switch(&self) -> bool {
+        self.control.switches_at_zero_velocity()
     }
 
     fn has_hysteresis(&self) -> bool {
@@ -170,11 +172,26 @@ mod test_support {
         )
     }
 
-    /// The two controls the paper compares, with its values.
-    pub(super) const CONTROLS: [Control; 2] = [
+    /// The two controls the paper compares, with its values, and the other
+    /// controllers at their defaults.
+    pub(super) const CONTROLS: [Control; 5] = [
         Control::Passive { current: 0.5 },
         Control::Skyhook {
             gain: 7.0,
+            max_current: 1.0,
+        },
+        Control::Groundhook {
+            gain: 7.0,
+            max_current: 1.0,
+        },
+        Control::Hybrid {
+            sky_gain: 7.0,
+            ground_gain: 7.0,
+            blend: 0.5,
+            max_current: 1.0,
+        },
+        Control::ContinuousSkyhook {
+            gain: 50.0,
             max_current: 1.0,
         },
     ];

@@ -1,4 +1,4 @@
-//! The hybrid modes (hysteresis branch, skyhook side, Filippov lock), their
+//! The hybrid modes (hysteresis branch, current side, Filippov lock), their
 //! switch functions and the switches between them.
 //!
 //! Conventions: docs/MODEL.md#branch-relay, docs/MODEL.md#skyhook-switch,
@@ -10,7 +10,7 @@ use super::{Jacobian, QuarterCar, STATES, State};
 use crate::physics::mr_damper::Branch;
 use crate::solver::MAX_EVENTS;
 
-/// Which side of `v = 0` the skyhook current is computed for.
+/// Which side of `v = 0` an on-off law's current is computed for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
     Compression,
@@ -24,6 +24,12 @@ impl Side {
             Side::Rebound => -1.0,
         }
     }
+    pub fn other(self) -> Side {
+        match self {
+            Side::Compression => Side::Rebound,
+            Side::Rebound => Side::Compression,
+        }
+    }
     pub fn of(v: f64) -> Side {
         if v >= 0.0 {
             Side::Compression
@@ -35,9 +41,10 @@ impl Side {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
-    /// The piston moves; `side` matters only under skyhook control.
+    /// The piston moves; `side` matters only under the on-off laws (skyhook,
+    /// groundhook, hybrid).
     Moving { branch: Branch, side: Side },
-    /// Skyhook lock: `v = 0` is held (Filippov sliding).
+    /// Lock of an on-off law: `v = 0` is held (Filippov sliding).
     Locked { branch: Branch },
 }
 
@@ -50,13 +57,23 @@ impl Mode {
 }
 
 /// While locked, the switch's duty cycle: the forces of the side whose current
-/// is on and of the other, and the weight of the on side, so that the current
-/// is `weight * on.current`.
+/// is on (compression where both are) and of the other, and the weight of the
+/// on side, the fraction of time an ideal switch holding the lock spends there.
 pub(super) struct Duty {
     pub(super) weight: f64,
     pub(super) on: Forces,
     pub(super) off: Forces,
     pub(super) on_side: Side,
+}
+
+impl Duty {
+    /// The duty-cycle average of the current: each side's current by its
+    /// share of the time. Under eq. 8 and the groundhook the other side's
+    /// current is 0, so it is `weight * on.current`; under the hybrid both can
+    /// be on (skyhook on one side, groundhook on the other).
+    pub(super) fn current(&self) -> f64 {
+        self.weight * self.on.current + (1.0 - self.weight) * self.off.current
+    }
 }
 
 impl QuarterCar {
@@ -121,8 +138,8 @@ impl QuarterCar {
                     out[n] = branch.sign() * (dydt[V_U] - dydt[V_S]);
                     n += 1;
                 }
-                if self.is_skyhook() {
-                    // Fires where v reaches zero from the current side.
+                if self.has_side_switch() {
+                    // The side's switch: fires where v reaches zero from the current side.
                     out[n] = side.sign() * (y[V_U] - y[V_S]);
                     n += 1;
                 }
@@ -139,7 +156,7 @@ impl QuarterCar {
     }
 
     /// While moving: the relay's `s da/dt`, from `d2y/dt2 = J dy/dt + df/dt`,
-    /// and the skyhook switch's `side a`. While locked the rates are not
+    /// and the side switch's `side a`. While locked the rates are not
     /// needed: the lock's ends are not grazed.
     pub(super) fn switch_function_rates(
         &self,
@@ -161,7 +178,7 @@ impl QuarterCar {
                 out[n] = branch.sign() * relative_jerk;
                 n += 1;
             }
-            if self.is_skyhook() {
+            if self.has_side_switch() {
                 out[n] = side.sign() * (dydt[V_U] - dydt[V_S]);
             }
         }
@@ -183,7 +200,7 @@ impl QuarterCar {
                         side,
                     };
                 } else {
-                    // v reached zero under skyhook: lock, or cross to the other side.
+                    // v reached zero under an on-off law: lock, or cross to the other side.
                     let rebound = self.relative_acceleration_at_lock(t, y, branch, Side::Rebound);
                     let compression =
                         self.relative_acceleration_at_lock(t, y, branch, Side::Compression);
@@ -191,13 +208,9 @@ impl QuarterCar {
                         self.lock(y);
                         *mode = Mode::Locked { branch };
                     } else {
-                        let other = match side {
-                            Side::Compression => Side::Rebound,
-                            Side::Rebound => Side::Compression,
-                        };
                         *mode = Mode::Moving {
                             branch,
-                            side: other,
+                            side: side.other(),
                         };
                     }
                 }
@@ -254,7 +267,7 @@ mod tests {
                 };
                 let h = 1e-5;
                 let ((up, n), (down, _)) = (along(h), along(-h));
-                assert_eq!(n, if q.is_skyhook() { 2 } else { 1 });
+                assert_eq!(n, if q.has_side_switch() { 2 } else { 1 });
                 for i in 0..n {
                     let fd = (up[i] - down[i]) / (2.0 * h);
                     assert!(

@@ -70,7 +70,8 @@ impl QuarterCar {
                         unsprung_acceleration: d_a,
                         damper_force: d_force,
                         current: if interior {
-                            duty.on.current * d_force / (duty.on.force - duty.off.force)
+                            (duty.on.current - duty.off.current) * d_force
+                                / (duty.on.force - duty.off.force)
                         } else {
                             0.0
                         },
@@ -103,18 +104,26 @@ impl QuarterCar {
                 let (_, raw_dx, raw_dv, raw_da) =
                     instantaneous_peak_velocity_with_partials(x, v, a);
                 let raw = raw_dx * v + raw_dv * a + raw_da * (unsprung_jerk - sprung_jerk);
-                let (_, _, dcurrent) = self.current(y[V_S], side);
-                (raw, dcurrent * rate[V_S])
+                let current = self.current(y, side);
+                (
+                    raw,
+                    current.dsprung * rate[V_S] + current.dunsprung * rate[V_U],
+                )
             }
             Mode::Locked { branch } => {
                 let duty = self.duty(y, branch, e.damper_force);
-                let (_, _, don_current) = self.current(y[V_S], duty.on_side);
-                let on_current_rate = don_current * rate[V_S];
+                let current_rate = |side| {
+                    let c = self.current(y, side);
+                    c.dsprung * rate[V_S] + c.dunsprung * rate[V_U]
+                };
+                let on_current_rate = current_rate(duty.on_side);
+                let off_current_rate = current_rate(duty.on_side.other());
                 let weight_rate = if duty.weight > 0.0 && duty.weight < 1.0 {
-                    // v stays 0, so the two forces move with v_s (through the
-                    // current) and v_m only.
+                    // v stays 0, so the two forces move with v_s, v_u (through
+                    // the current) and v_m only.
                     let side_rate = |f: &Forces| {
                         f.dforce_dsprung_velocity * rate[V_S]
+                            + f.dforce_dunsprung_velocity * rate[V_U]
                             + f.dforce_dpeak_velocity * rate[PEAK_VELOCITY]
                     };
                     let (on_rate, off_rate) = (side_rate(&duty.on), side_rate(&duty.off));
@@ -126,7 +135,9 @@ impl QuarterCar {
                 };
                 (
                     0.0,
-                    weight_rate * duty.on.current + duty.weight * on_current_rate,
+                    weight_rate * (duty.on.current - duty.off.current)
+                        + duty.weight * on_current_rate
+                        + (1.0 - duty.weight) * off_current_rate,
                 )
             }
         };

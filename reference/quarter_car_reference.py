@@ -25,7 +25,7 @@ H(s) = 1/(s/wc + 1)^2 (state v_m, dv_m/dt; start at rest at v_m_start = 0).
 
 Discrete state (held between located switches):
   side   +1 compression (v > 0), -1 rebound (v < 0): selects k_vc/k_ve, |v| = side v
-         and, under skyhook, the current of eq. 8 on that side;
+         and, under the on-off controllers, the current of that side (controllers.py);
   branch +1/-1: the sign s of eq. 2 (v_h = -s k4 v_m (...)), a relay that flips
          when the acceleration a computed on the current branch turns against it;
   locked Filippov sliding on v = 0 (below).
@@ -41,7 +41,8 @@ Switches, each located by solve_ivp's terminal events and followed by a restart:
           eq. 6 input 0, branch held): a_reb falling through 0 -> rebound side,
           branch -1; a_comp rising through 0 -> compression side, branch +1.
 The right-hand side is also only piecewise smooth at the kinks of eq. 8
-(v_s = 0, k_sky |v_s| = i_max) and of eq. 6's clamp (v^2 - x a = 0); those points
+(v_s = 0, k_sky |v_s| = i_max; the other controllers' in controllers.py) and of
+eq. 6's clamp (v^2 - x a = 0); those points
 are located as well (the solver restarts there; they change no discrete state and
 are not counted as switches), so that no Radau step straddles a kink.
 
@@ -81,6 +82,9 @@ REPO = HERE.parent
 sys.path.insert(0, str(REPO / "tests" / "python"))
 import mr_model  # noqa: E402  (Table 1 and the numpy eqs. 1-5, for a cross-check)
 
+sys.path.insert(0, str(HERE))
+import controllers  # noqa: E402  (the control laws: eq. 8 and the other controllers)
+
 DATA = HERE / "data"
 G = 9.80665
 
@@ -100,10 +104,13 @@ class Params:
     # filter, control
     f_c: float = 0.25
     v_m_start: float = 0.0
-    control: int = 1  # 0 passive, 1 skyhook
+    control: int = 1  # 0 passive, 1 skyhook, 2 groundhook, 3 hybrid, 4 continuous skyhook
     i_passive: float = 0.5
     k_sky: float = 7.0
     i_max: float = 1.0
+    k_gnd: float = 7.0
+    hybrid_alpha: float = 0.5
+    k_sky_c: float = 50.0
     # built-in road
     road_amplitude: float = 0.0
     road_frequency: float = 1.2
@@ -115,6 +122,7 @@ RUNS = {
     "skyhook_25mm_1.2Hz": (Params(control=1, road_amplitude=0.025, road_frequency=1.2), 4.0),
     "skyhook_25mm_10Hz": (Params(control=1, road_amplitude=0.025, road_frequency=10.0), 2.0),
 }
+RUNS.update({name: (Params(**overrides), t_end) for name, (overrides, t_end) in controllers.RUNS.items()})
 
 # Per-state scale for the absolute tolerance: atol = rtol * SCALE. Of the order of
 # each state's response amplitude at the paper's test conditions (1-3 cm,
@@ -149,16 +157,9 @@ class Model:
         ph = self.w_r * t
         return self.p.road_amplitude * math.sin(ph), self.p.road_amplitude * self.w_r * math.cos(ph)
 
-    # eq. 8 (or the passive current) on a given side of v = 0
-    def current(self, v_s, side):
-        p = self.p
-        if p.control == 0:
-            return p.i_passive
-        # on when v_s (v_s - v_u) >= 0, i.e. v_s * (-v) >= 0: on side `side`, -side v_s >= 0
-        on = -side * v_s
-        if on <= 0.0:
-            return 0.0
-        return min(p.k_sky * on, p.i_max)
+    # the control law (eq. 8, the other controllers or the passive current) on a given side of v = 0
+    def current(self, v_s, v_u, side):
+        return controllers.current(self.p, v_s, v_u, side)
 
     # eqs. 1-5 on side `side` (k_v and |v| = side v of that side)
     def force(self, v, i, v_m, s, side):
@@ -177,7 +178,7 @@ class Model:
         x_s, v_s, x_u, v_u, v_m, _ = y
         x_i, v_i = self.road(t)
         v = v_u - v_s
-        i = self.current(v_s, side)
+        i = self.current(v_s, v_u, side)
         f = self.force(v, i, v_m, branch, side)
         a_s = (-p.k_s * (x_s - x_u) + f) / p.m_s
         a_u = (-p.c_t * (v_u - v_i) - p.k_t * (x_u - x_i) + p.k_s * (x_s - x_u) - f) / p.m_u
@@ -376,22 +377,13 @@ def simulate(
             evs = [ev_relay, ev_side]
             tags = ["relay", "side"]
 
-            # kinks: eq. 6 clamp, and eq. 8's |v_s| and saturation on this side
+            # kinks: eq. 6 clamp, and the control law's (eq. 8: |v_s| and saturation) on this side
             def ev_clamp(tt, yy, side=side, br=br):
                 a = model.rel_acc(tt, yy, side, br)
                 v = yy[3] - yy[1]
                 return v * v - (yy[2] - yy[0]) * a
 
-            kinks = [ev_clamp]
-            if p.control == 1:
-
-                def ev_vs(tt, yy):
-                    return yy[1]
-
-                def ev_sat(tt, yy, side=side):
-                    return -side * yy[1] * p.k_sky - p.i_max
-
-                kinks += [ev_vs, ev_sat]
+            kinks = [ev_clamp] + controllers.kinks(p, side)
             for g in kinks:
                 g.terminal = True
                 g.direction = -_probe_sign(g, rhs, t, y)
@@ -562,7 +554,8 @@ def write_events(res: Result, path: Path):
 def params_summary(p: Params):
     return (
         f"control={p.control} i_passive={p.i_passive} road_amplitude={p.road_amplitude} "
-        f"road_frequency={p.road_frequency} k_sky={p.k_sky} i_max={p.i_max} f_c={p.f_c}; other parameters default"
+        f"road_frequency={p.road_frequency} k_sky={p.k_sky} i_max={p.i_max} k_gnd={p.k_gnd} "
+        f"hybrid_alpha={p.hybrid_alpha} k_sky_c={p.k_sky_c} f_c={p.f_c}; other parameters default"
     )
 
 

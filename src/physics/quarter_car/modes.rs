@@ -281,6 +281,47 @@ mod tests {
     }
 
     #[test]
+    fn lock_current_averages_both_sides_under_the_hybrid() {
+        // At v = 0 with both masses moving up, the hybrid's groundhook term is
+        // on in compression and its skyhook term in rebound: both sides carry
+        // current, and a holding force halfway between the sides' forces
+        // spends half the time on each.
+        let q = car(Control::Hybrid {
+            sky_gain: 7.0,
+            ground_gain: 7.0,
+            blend: 0.25,
+            max_current: 1.0,
+        });
+        let mut y = sample_state();
+        y[V_S] = 0.05;
+        y[V_U] = 0.05;
+        let branch = Branch::Accelerating;
+        let compression = q.force_value(&y, branch, Side::Compression, 0.0);
+        let rebound = q.force_value(&y, branch, Side::Rebound, 0.0);
+        let duty = q.duty(&y, branch, 0.5 * (compression + rebound));
+        let (i_compression, i_rebound) = (0.75 * 7.0 * 0.05, 0.25 * 7.0 * 0.05);
+        assert!((duty.weight - 0.5).abs() < 1e-12, "{}", duty.weight);
+        let expected = 0.5 * (i_compression + i_rebound);
+        assert!(
+            (duty.current() - expected).abs() < 1e-12,
+            "{}",
+            duty.current()
+        );
+        // Under eq. 8 only the rebound side (skyhook on for v_s > 0) carries current.
+        let sky = car(Control::Skyhook {
+            gain: 7.0,
+            max_current: 1.0,
+        });
+        let (c, r) = (
+            sky.force_value(&y, branch, Side::Compression, 0.0),
+            sky.force_value(&y, branch, Side::Rebound, 0.0),
+        );
+        let duty = sky.duty(&y, branch, 0.5 * (c + r));
+        assert_eq!(duty.on_side, Side::Rebound);
+        assert!((duty.current() - 0.5 * 7.0 * 0.05).abs() < 1e-12);
+    }
+
+    #[test]
     fn locked_motion_keeps_the_masses_together() {
         // While locked both masses share one acceleration, the tire force over
         // the total mass, and the damper carries m_s a + k_s (x_s - x_u).

@@ -1,9 +1,11 @@
 //! `cargo fmu`: packages every FMU into fmu/, with a binary for every platform
 //! whose toolchain is present, and runs each one once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
-//! packaged FMUs (CSV and SVG in the folder it prints).
+//! packaged FMUs (CSV and SVG in the folder it prints). `cargo fmu fit DATA.csv`:
+//! fits the damper's parameters to measurements and packages FMUs with them.
 
 mod demo;
 mod documentation;
+mod fit;
 mod histories;
 mod importer;
 mod measure;
@@ -40,6 +42,9 @@ enum Command {
         #[arg(long, default_value = paper::DEFAULT_RESULTS)]
         results: PathBuf,
     },
+    /// Fit the damper parameters to measured force-velocity-current tests, and
+    /// package MRDamper.fmu and QuarterCar.fmu with them
+    Fit(fit::FitArgs),
 }
 
 fn package_all(out: &Path, host_only: bool) -> Result<Vec<PathBuf>, String> {
@@ -81,6 +86,9 @@ fn package_all(out: &Path, host_only: bool) -> Result<Vec<PathBuf>, String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(Command::Fit(args)) = &cli.command {
+        return exit(fit::run(args));
+    }
     let result = package_all(&cli.out, cli.host_only).and_then(|fmus| match cli.command {
         None => {
             for fmu in &fmus {
@@ -90,7 +98,12 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Paper { results }) => paper::reproduce(&cli.out, &results),
+        Some(Command::Fit(_)) => unreachable!("fitted above"),
     });
+    exit(result)
+}
+
+fn exit(result: Result<(), String>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -11,10 +11,10 @@ from __future__ import annotations
 import math
 import zipfile
 
-import fmpy
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
 
 from fit_support import SIGMA, TRUTH, drive, read_fit, run_fit, write_rig_data
 
@@ -58,7 +58,7 @@ def fmu_start_values(path):
 def test_fitted_fmus_validate_and_carry_the_fit(fitted, fmu_path, model):
     out, _, fit, _ = fitted
     path = out / f"{model}.fmu"
-    assert fmpy.validate_fmu(str(path)) == []
+    assert validate_fmu(str(path)) == []
     md, starts = fmu_start_values(path)
     default_md, default_starts = fmu_start_values(fmu_path.parent / f"{model}.fmu")
     assert md.guid != default_md.guid

@@ -20,7 +20,8 @@ pub struct Test {
     pub current: Vec<f64>,
     pub force: Vec<f64>,
     /// MRDamper's `x_start` for this test: the displacement at its first sample
-    /// from the centre of its stroke (eq. 6 needs `x` about the centre).
+    /// from the centre of its stroke, midway between the stroke's extremes
+    /// (eq. 6 needs `x` about the centre).
     pub x_start: f64,
 }
 
@@ -211,8 +212,7 @@ pub fn parse(input: impl Read) -> Result<Measurements, String> {
                 test.velocity = values;
             }
             Stroke::Displacement => {
-                let mean = values.iter().sum::<f64>() / values.len() as f64;
-                test.x_start = values[0] - mean;
+                test.x_start = values[0] - midrange(&values);
                 test.velocity = derivative(&test.time, &values);
             }
         }
@@ -220,17 +220,29 @@ pub fn parse(input: impl Read) -> Result<Measurements, String> {
     Ok(Measurements { tests, stroke })
 }
 
-/// MRDamper's centring value of `x_start` for a stroke given by `v` alone
-/// (its documentation, "Measured strokes"): minus the mean of the stroke
-/// integrated from 0 by the trapezoid rule, as the FMU integrates it.
+/// The midpoint between the extremes of `x`.
+fn midrange(x: &[f64]) -> f64 {
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+    0.5 * (lo + hi)
+}
+
+/// `x_start` for a stroke given by `v` alone: minus the centre of the stroke
+/// integrated from 0 by the trapezoid rule (as the FMU integrates it), the
+/// centre being midway between its extremes. For a rig's sine stroke of a
+/// cycle or more that is the centre of the oscillation whatever fraction of a
+/// cycle the test ends on; the mean of the stroke, which MRDamper's
+/// documentation gives for strokes of whole cycles, would lie 0.21 A off it
+/// after one and a half cycles from mid-stroke.
 fn centring_start(time: &[f64], velocity: &[f64]) -> f64 {
-    let mut stroke = 0.0;
-    let mut sum = 0.0;
+    let mut stroke = vec![0.0; time.len()];
     for k in 1..time.len() {
-        stroke += 0.5 * (time[k] - time[k - 1]) * (velocity[k] + velocity[k - 1]);
-        sum += stroke;
+        stroke[k] = stroke[k - 1] + 0.5 * (time[k] - time[k - 1]) * (velocity[k] + velocity[k - 1]);
     }
-    -sum / time.len() as f64
+    -midrange(&stroke)
 }
 
 /// `dx/dt` at each sample: the second-order difference of three neighbours
@@ -269,7 +281,7 @@ mod tests {
         assert_eq!(m.tests[1].name, "b");
         assert_eq!(m.tests[1].lines, [5, 6, 7]);
         assert_eq!(m.tests[1].force, [0.0, 1.0, 2.0]);
-        // Stroke of b from 0: 0, 0.25, 0.5; minus its mean.
+        // Stroke of b from 0: 0, 0.25, 0.5; minus its centre.
         assert_eq!(m.tests[1].x_start, -0.25);
     }
 
@@ -329,6 +341,16 @@ mod tests {
     }
 
     #[test]
+    fn a_sine_stroke_ending_mid_cycle_is_centred_on_its_oscillation() {
+        // 1.5 cycles of x = A sin(w t) from mid-stroke: the centre is x = 0,
+        // where the stroke starts, while the stroke's mean lies 2 A / (3 pi) up.
+        let (amplitude, w, h) = (6.25e-3, std::f64::consts::TAU * 5.0, 5e-4);
+        let time: Vec<f64> = (0..600).map(|k| k as f64 * h).collect();
+        let v: Vec<f64> = time.iter().map(|t| amplitude * w * (w * t).cos()).collect();
+        assert!(centring_start(&time, &v).abs() < 1e-3 * amplitude);
+    }
+
+    #[test]
     fn a_displacement_is_differentiated_and_centred() {
         // x = t^2 on an uneven grid: the three-point difference is exact.
         let t = [0.0, 0.1, 0.3, 0.4];
@@ -339,7 +361,7 @@ mod tests {
         for (k, tk) in [0.1, 0.3].iter().enumerate() {
             assert!((v[k + 1] - 2.0 * tk).abs() < 1e-12, "{v:?}");
         }
-        let mean = t.iter().map(|t| t * t).sum::<f64>() / 4.0;
-        assert!((m.tests[0].x_start + mean).abs() < 1e-15);
+        // Extremes 0 and 0.16: the first sample is 0.08 below the centre.
+        assert!((m.tests[0].x_start + 0.08).abs() < 1e-15);
     }
 }

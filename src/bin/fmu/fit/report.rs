@@ -119,16 +119,23 @@ pub fn text(fit: &Fit) -> String {
         }
         writeln!(out).unwrap();
     }
+    let width = s
+        .tests
+        .iter()
+        .map(|t| t.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(4);
     writeln!(
         out,
-        "{:<12} {:>8} {:>10} {:>8} {:>10} {:>8} {:>10}",
+        "{:<width$} {:>8} {:>10} {:>8} {:>10} {:>8} {:>11}",
         "test", "samples", "rms (N)", "rms %", "peak (N)", "peak %", "max |f| (N)"
     )
     .unwrap();
     for t in &s.tests {
         writeln!(
             out,
-            "{:<12} {:>8} {:>10.3} {:>8.2} {:>10.3} {:>8.2} {:>10.1}",
+            "{:<width$} {:>8} {:>10.3} {:>8.2} {:>10.3} {:>8.2} {:>11.1}",
             t.name,
             t.samples,
             t.rms,

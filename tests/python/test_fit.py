@@ -93,3 +93,23 @@ def test_fitted_quarter_car_simulates(fitted):
     result = simulate_fmu(str(out / "QuarterCar.fmu"), stop_time=2.0, output_interval=1e-3,
                           start_values={"control": 1}, output=["x_s", "a_s", "f"])
     assert np.all(np.isfinite(result["a_s"])) and np.ptp(result["f"]) > 10.0
+
+
+@pytest.mark.parametrize("row, fragment", [
+    ("b,0.002,0.1,0.5,nan", "line 4, column f: `nan` is not a finite number"),
+    ("b,0.0005,0.1,0.5,1.0", "line 4: time 0.0005 s is not after 0.001 s on line 3"),
+    ("b,0.002,0.1,2.5,1.0", "line 4: current i = 2.5 A is outside MRDamper's range 0 to 2 A"),
+])
+def test_bad_rows_end_the_command_with_their_line(tmp_path, row, fragment):
+    data = tmp_path / "bad.csv"
+    data.write_text("test,time,v,i,f\nb,0.0,0.1,0.5,1.0\nb,0.001,0.1,0.5,1.0\n" + row + "\n")
+    done, _ = run_fit(data, tmp_path / "out", "--no-fmus")
+    assert done.returncode != 0 and fragment in done.stderr, done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_missing_column_is_named(tmp_path):
+    data = tmp_path / "bad.csv"
+    data.write_text("test,time,v,f\nb,0.0,0.1,1.0\n")
+    done, _ = run_fit(data, tmp_path / "out", "--no-fmus")
+    assert done.returncode != 0 and "line 1: no column `i`" in done.stderr, done.stderr

@@ -261,32 +261,50 @@ pub fn toml(fit: &Fit) -> String {
 }
 
 /// Every sample with the velocity and current the model saw, the measured and
-/// the fitted force.
+/// the fitted force (shortest exact decimal forms; test labels quoted as CSV
+/// needs).
 pub fn force_csv(data: &Measurements, fitted: &[f64]) -> String {
-    let mut out = String::from("test,time,v,i,f_measured,f_fitted\n");
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    let mut rows = vec![["test", "time", "v", "i", "f_measured", "f_fitted"].map(String::from)];
     let mut k = 0;
     for test in &data.tests {
         for j in 0..test.time.len() {
-            writeln!(
-                out,
-                "{},{:?},{:?},{:?},{:?},{:?}",
-                test.name,
-                test.time[j],
-                test.velocity[j],
-                test.current[j],
-                test.force[j],
-                fitted[k]
-            )
-            .unwrap();
+            let number = |x: f64| format!("{x:?}");
+            rows.push([
+                test.name.clone(),
+                number(test.time[j]),
+                number(test.velocity[j]),
+                number(test.current[j]),
+                number(test.force[j]),
+                number(fitted[k]),
+            ]);
             k += 1;
         }
     }
-    out
+    for row in rows {
+        writer.write_record(&row).expect("writing to memory");
+    }
+    String::from_utf8(writer.into_inner().expect("writing to memory")).expect("UTF-8 in, UTF-8 out")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_force_csv_reads_back_with_its_labels_and_values() {
+        let data = super::super::data::parse(
+            "test,time,v,i,f\n\"a, b\",0,0.1,0.5,1\n\"a, b\",1,0.2,0.5,2\n\"a, b\",2,0.3,0.5,3\n"
+                .as_bytes(),
+        )
+        .unwrap();
+        let text = force_csv(&data, &[0.1 + 0.2, 1.0, 2.0]);
+        let mut reader = csv::Reader::from_reader(text.as_bytes());
+        let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(&rows[0][0], "a, b");
+        assert_eq!(rows[0][5].parse::<f64>().unwrap(), 0.1 + 0.2);
+    }
 
     #[test]
     fn floats_are_valid_toml_and_read_back_exactly() {

@@ -5,6 +5,7 @@
 //! Holding state between communication points, choosing the branch from the inputs the
 //! master gives, and reporting errors to it are the job of the callers.
 
+pub mod comfort_weighting;
 pub mod elementary;
 pub mod mr_damper;
 pub mod peak_velocity;

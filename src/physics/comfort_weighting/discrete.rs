@@ -106,9 +106,9 @@ impl Discretisation {
     pub fn output_and_rate(&self, x: &[f64; ORDER]) -> (f64, f64) {
         let mut y = 0.0;
         let mut rate = 0.0;
-        for i in 0..ORDER {
-            y += self.output[i] * x[i];
-            rate += self.output_rate[i] * x[i];
+        for ((c, ca), x) in self.output.iter().zip(&self.output_rate).zip(x) {
+            y += c * x;
+            rate += ca * x;
         }
         (y, rate)
     }

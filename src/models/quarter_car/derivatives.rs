@@ -1,7 +1,9 @@
 //! The outputs' partial derivatives with respect to the road inputs and their
 //! time derivatives, by variable, for the directional and output-derivative calls.
 
-use super::{QuarterCarModel, VARIABLES, Variables, vr};
+use super::{QuarterCarModel, VARIABLES, Variables, kpi, vr};
+use crate::physics::quarter_car::State;
+use fmu_runtime::model::Interface;
 use crate::physics::quarter_car::index;
 
 impl QuarterCarModel {
@@ -62,6 +64,7 @@ impl QuarterCarModel {
         let (x_i, _, v_i, _) = q.road.with_rates(time);
         let (v_s, v_u) = (y[index::V_S], y[index::V_U]);
         let (a_s, a_u) = (rate[index::V_S], rate[index::V_U]);
+        let kpi = self.kpi_rates(vars, time, &y, e.tire_force);
         let derivative = |&output: &usize| {
             Ok(match VARIABLES[output].value_reference {
                 vr::X_S => rate[index::X_S],
@@ -88,6 +91,12 @@ impl QuarterCarModel {
                         + q.suspension_stiffness * (y[index::X_S] - y[index::X_U]) * (v_s - v_u)
                         + q.tire_stiffness * (y[index::X_U] - x_i) * (v_u - r.road_displacement)
                 }
+                vr::A_S_WK => kpi.0,
+                vr::A_S_WK_RMS => kpi.1[0],
+                vr::TIRE_LOAD_RATIO_RMS => kpi.1[1],
+                vr::X_REL_RMS => kpi.1[2],
+                vr::X_REL_MAX_ABS => 0.0,
+                vr::LIFT_OFF_TIME => kpi.2,
                 _ => return Err(format!("{} has no time derivative", VARIABLES[output].name)),
             })
         };
@@ -95,5 +104,25 @@ impl QuarterCarModel {
             *slot = derivative(output)?;
         }
         Ok(())
+    }
+
+    /// The rates of a_s_wk, of the three RMS values and of the lift-off time:
+    /// d/dt sqrt(I / T) = (f - rms^2) / (2 rms T) for the integrand f over the
+    /// window's length T so far. The largest |x_rel| is held (rate 0).
+    fn kpi_rates(&self, vars: &Variables, time: f64, y: &State, tire_force: f64) -> (f64, [f64; 3], f64) {
+        if !vars.kpis {
+            return (0.0, [0.0; 3], 0.0);
+        }
+        let wk = kpi::realisation();
+        let x_rel = y[index::X_U] - y[index::X_S];
+        let exchange = self.interface == Interface::ModelExchange;
+        let k = self.kpis.values(time, y[index::V_S], x_rel, tire_force / self.kpis.static_load, exchange);
+        let a_s_wk_rate = wk.output(&wk.derivative(&self.kpis.filter, y[index::V_S]));
+        let span = time - self.kpis.window_start;
+        let rms_rate = |j: usize| {
+            let r = k.rms[j];
+            if r > 0.0 && span > 0.0 { (k.integral_rates[j] - r * r) / (2.0 * r * span) } else { 0.0 }
+        };
+        (a_s_wk_rate, [rms_rate(0), rms_rate(1), rms_rate(2)], k.lift_off_rate)
     }
 }

@@ -13,6 +13,7 @@ mod car;
 mod derivatives;
 mod energy;
 mod inputs;
+mod kpi;
 mod model_exchange;
 mod recorder;
 mod snapshot;
@@ -25,7 +26,10 @@ use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
 use crate::solver::{Integrator, MAX_EVENTS, Tolerances, advance};
 use car::{build_car, check_parameters, initial};
 use energy::{EnergyLedger, mechanical_energy};
+use crate::physics::comfort_weighting::discrete::Discretisation;
 use inputs::RoadInputs;
+use kpi::{GRAVITY, KpiStep, KpiValues, Kpis};
+use std::sync::Arc;
 use recorder::{EndPoint, Recorder};
 
 /// The variables whose excursions from the damper's fitted range are
@@ -66,6 +70,11 @@ pub struct QuarterCarModel {
     /// Model Exchange: which switch functions of the current mode were
     /// positive at the last event (or the start), so fire once they are not.
     armed: [bool; MAX_EVENTS],
+    /// The ride KPIs (all 0 while `kpis` is off).
+    kpis: Kpis,
+    /// The Wk filter's discretisation for the last communication step's
+    /// sample period, made again only when that changes.
+    wk: Option<Arc<Discretisation>>,
 }
 
 impl QuarterCarModel {
@@ -98,6 +107,8 @@ impl Model for QuarterCarModel {
             excursions: Excursions::default(),
             interface,
             armed: [false; MAX_EVENTS],
+            kpis: Kpis::default(),
+            wk: None,
         }
     }
 
@@ -105,6 +116,10 @@ impl Model for QuarterCarModel {
         check_parameters(vars)?;
         self.state = Some(initial(vars));
         self.car = Some(build_car(vars));
+        if vars.kpis {
+            let static_load = (vars.m_s + vars.m_u) * GRAVITY;
+            self.kpis = Kpis::new(time, vars.kpi_start_time, static_load, vars.v_s_start);
+        }
         if self.interface == Interface::ModelExchange {
             self.arm(vars, time);
         }
@@ -136,6 +151,14 @@ impl Model for QuarterCarModel {
         }
         let rate = q.rate_at(&y, &e);
         let power = Self::energy_rates(&q, time, &y, &rate);
+        let k = if vars.kpis {
+            let x_rel = y[index::X_U] - y[index::X_S];
+            let ratio = e.tire_force / self.kpis.static_load;
+            let exchange = self.interface == Interface::ModelExchange;
+            self.kpis.values(time, y[index::V_S], x_rel, ratio, exchange)
+        } else {
+            KpiValues::default()
+        };
         Ok(Calculated {
             x_s: y[index::X_S],
             x_u: y[index::X_U],
@@ -175,6 +198,35 @@ impl Model for QuarterCarModel {
             der_work_road: power[0],
             der_dissipated_damper: power[1],
             der_dissipated_tire: power[2],
+            a_s_wk: k.a_s_wk,
+            a_s_wk_rms: k.rms[0],
+            tire_load_ratio_rms: k.rms[1],
+            x_rel_rms: k.rms[2],
+            x_rel_max_abs: k.x_rel_max_abs,
+            lift_off_time: k.lift_off_time,
+            wk_state_1: k.filter[0],
+            wk_state_2: k.filter[1],
+            wk_state_3: k.filter[2],
+            wk_state_4: k.filter[3],
+            wk_state_5: k.filter[4],
+            wk_state_6: k.filter[5],
+            wk_state_7: k.filter[6],
+            wk_state_8: k.filter[7],
+            a_s_wk_square_integral: k.integrals[0],
+            tire_load_ratio_square_integral: k.integrals[1],
+            x_rel_square_integral: k.integrals[2],
+            der_wk_state_1: k.filter_rates[0],
+            der_wk_state_2: k.filter_rates[1],
+            der_wk_state_3: k.filter_rates[2],
+            der_wk_state_4: k.filter_rates[3],
+            der_wk_state_5: k.filter_rates[4],
+            der_wk_state_6: k.filter_rates[5],
+            der_wk_state_7: k.filter_rates[6],
+            der_wk_state_8: k.filter_rates[7],
+            der_a_s_wk_square_integral: k.integral_rates[0],
+            der_tire_load_ratio_square_integral: k.integral_rates[1],
+            der_x_rel_square_integral: k.integral_rates[2],
+            der_lift_off_time: k.lift_off_rate,
         })
     }
 
@@ -207,6 +259,16 @@ impl Model for QuarterCarModel {
             max_step: vars.max_internal_step,
         };
         let mut t = time;
+        let kpis = if vars.kpis {
+            let period = Kpis::period(h).0;
+            if self.wk.as_ref().is_none_or(|d| d.period != period) {
+                self.wk = Some(Arc::new(Discretisation::new(kpi::realisation(), period)));
+            }
+            let wk = self.wk.as_deref().expect("made above");
+            Some(KpiStep::new(&mut self.kpis, wk, time, h))
+        } else {
+            None
+        };
         let mut recorder = Recorder {
             car: q,
             energy: self.energy,
@@ -214,6 +276,7 @@ impl Model for QuarterCarModel {
             mode,
             events,
             last: None,
+            kpis,
         };
         advance(
             q,
@@ -230,6 +293,9 @@ impl Model for QuarterCarModel {
         self.end = recorder
             .last
             .filter(|end| end.t == t && end.y == y && end.mode == mode);
+        if let Some(kpis) = recorder.kpis.take() {
+            kpis.finish();
+        }
         self.energy = recorder.energy;
         self.step_extremes = Some(recorder.extremes);
         self.inputs.step_taken(vars, time);

@@ -2,19 +2,27 @@
 //! physics' right-hand side; this file sets its states, gives the switch
 //! functions of the current mode as event indicators, applies the switches in
 //! event mode as the Co-Simulation solver does at an event, and keeps the
-//! counters and extremes at the importer's completed steps.
+//! counters and extremes at the importer's completed steps. The Wk filter and
+//! the KPI integrals are continuous states too, and the total tire force the
+//! last event indicator, so the lift-off time integrates a rate that is
+//! constant between events.
 //!
 //! Conventions: docs/MODEL.md#model-exchange.
 
 use super::energy::powers;
+use crate::physics::comfort_weighting::ORDER;
 use super::{NOMINAL, QuarterCarModel, Variables, WATCHED};
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
 use crate::solver::{MAX_EVENTS, System};
 use crate::models::switch_rule::fires;
 use fmu_runtime::model::{DiscreteUpdate, Events};
 
-/// Continuous states: the car's six, then the three energy integrals.
-pub(super) const EXCHANGE_STATES: usize = STATES + 3;
+/// Continuous states: the car's six, the three energy integrals, the Wk
+/// filter's eight, the three KPI integrals of squares and the lift-off time.
+pub(super) const EXCHANGE_STATES: usize = STATES + 3 + ORDER + 4;
+
+/// Where the KPI states start.
+const KPI_STATES: usize = STATES + 3;
 
 /// Switches at one instant beyond this are taken as switching that does not
 /// settle (the Co-Simulation solver's bound too).
@@ -22,6 +30,13 @@ const MAX_SWITCHES_AT_ONCE: u32 = 64;
 
 /// Nominal magnitude of the energy integrals, J.
 const NOMINAL_ENERGY: f64 = 1.0;
+
+/// Nominal magnitudes of the KPI states: the Wk filter's (m: v_s over a pole
+/// of 2.5 to 630 rad/s), the integrals of a_s_wk^2, the load ratio^2 and
+/// x_rel^2 over a few seconds, and the lift-off time.
+const NOMINAL_KPI: [f64; ORDER + 4] = [
+    1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1.0, 1.0, 1e-4, 1.0,
+];
 
 /// Whether two modes number their switch functions alike (an index names the
 /// same switch in both): the moving modes do, the lock has its own.
@@ -75,6 +90,10 @@ impl QuarterCarModel {
         self.state = Some((y, mode));
         [self.energy.road, self.energy.damper, self.energy.tire] =
             [states[STATES], states[STATES + 1], states[STATES + 2]];
+        let kpi = &states[KPI_STATES..];
+        self.kpis.filter.copy_from_slice(&kpi[..ORDER]);
+        self.kpis.integrals.copy_from_slice(&kpi[ORDER..ORDER + 3]);
+        self.kpis.lift_off = kpi[ORDER + 3];
         self.end = None;
         Ok(())
     }
@@ -82,13 +101,14 @@ impl QuarterCarModel {
     pub(super) fn nominals(nominals: &mut [f64]) {
         for (slot, nominal) in nominals
             .iter_mut()
-            .zip(NOMINAL.iter().chain(&[NOMINAL_ENERGY; 3]))
+            .zip(NOMINAL.iter().chain(&[NOMINAL_ENERGY; 3]).chain(&NOMINAL_KPI))
         {
             *slot = *nominal;
         }
     }
 
-    /// The switch functions of the current mode, padded with 1.
+    /// The switch functions of the current mode, padded with 1, and last the
+    /// total tire force over the static load (1 while the KPIs are off).
     pub(super) fn indicators(
         &self,
         vars: &Variables,
@@ -96,12 +116,27 @@ impl QuarterCarModel {
         indicators: &mut [f64],
     ) -> Result<(), String> {
         let (y, mode) = self.current(vars);
-        let (g, n) = Self::switch_functions(&self.car(vars, time), &mode, time, &y);
+        let q = self.car(vars, time);
+        let (g, n) = Self::switch_functions(&q, &mode, time, &y);
         indicators.fill(1.0);
-        for (slot, g) in indicators.iter_mut().zip(&g[..n]) {
+        let Some((contact, switches)) = indicators.split_last_mut() else {
+            return Ok(());
+        };
+        for (slot, g) in switches.iter_mut().zip(&g[..n]) {
             *slot = *g;
         }
+        if vars.kpis {
+            *contact = 1.0 + q.evaluate(&mode, time, &y).tire_force / self.kpis.static_load;
+        }
         Ok(())
+    }
+
+    /// Widens the largest |x_rel| of the KPI window to the current point.
+    fn widen_deflection(&mut self, vars: &Variables, time: f64, y: &State) {
+        if vars.kpis && time >= self.kpis.window_start {
+            let x_rel = (y[index::X_U] - y[index::X_S]).abs();
+            self.kpis.x_rel_max = self.kpis.x_rel_max.max(x_rel);
+        }
     }
 
     /// Applies every switch whose function calls for it at `(time, y)`
@@ -144,8 +179,13 @@ impl QuarterCarModel {
         self.state = Some((y, mode));
         self.end = None;
         self.arm(vars, time);
+        self.widen_deflection(vars, time, &y_before);
+        self.widen_deflection(vars, time, &y);
+        // The KPI integrals' rates start at the window's start: a time event.
+        let window = self.kpis.window_start;
         Ok(DiscreteUpdate {
             continuous_states_changed: y != y_before,
+            next_event_time: (vars.kpis && time < window).then_some(window),
             ..DiscreteUpdate::default()
         })
     }
@@ -167,6 +207,7 @@ impl QuarterCarModel {
         let e = q.evaluate(&mode, time, &y);
         self.integrator.statistics.steps += 1;
         self.widen_extremes(e.sprung_acceleration);
+        self.widen_deflection(vars, time, &y);
         let v_rel = y[index::V_U] - y[index::V_S];
         let values = [v_rel, e.current, y[index::PEAK_VELOCITY], e.damper_force];
         self.excursions.check(time, &WATCHED, values, events);
@@ -205,7 +246,8 @@ mod tests {
     }
 
     fn states(y: [f64; STATES], energies: [f64; 3]) -> Vec<f64> {
-        y.iter().chain(&energies).copied().collect()
+        let kpi = [0.0; ORDER + 4];
+        y.iter().chain(&energies).chain(&kpi).copied().collect()
     }
 
     /// The car's own road at `t` under Model Exchange: the sine plus the
@@ -258,21 +300,30 @@ mod tests {
 
     #[test]
     fn indicators_are_the_switch_functions_padded_with_one() {
-        // Passive: the relay alone, a_u - a_s on the accelerating branch.
+        // Passive: the relay alone, a_u - a_s on the accelerating branch; last the
+        // total tire force over the static load.
         let (mut model, vars) = exchange_car(0);
         let y = [0.004, 0.05, -0.002, -0.09, 0.11, 0.3];
         model.set_states(&vars, &states(y, [0.0; 3])).unwrap();
-        let mut g = [0.0; 2];
+        let mut g = [0.0; 3];
         model.event_indicators(&vars, 0.2, &mut g).unwrap();
         let c = model.calculate(&vars, 0.2).unwrap();
-        assert_eq!(g, [c.der_v_u - c.der_v_s, 1.0]);
+        let contact = 1.0 + c.f_tire / ((vars.m_s + vars.m_u) * 9.80665);
+        assert_eq!(g[..2], [c.der_v_u - c.der_v_s, 1.0]);
+        assert!((g[2] - contact).abs() < 1e-15, "{g:?}");
         // Skyhook: the relay and the side's switch, v on the compression side.
         let (mut model, vars) = exchange_car(1);
         model.set_states(&vars, &states(y, [0.0; 3])).unwrap();
         model.event_indicators(&vars, 0.2, &mut g).unwrap();
         let c = model.calculate(&vars, 0.2).unwrap();
-        assert_eq!(g, [c.der_v_u - c.der_v_s, y[3] - y[1]]);
+        assert_eq!(g[..2], [c.der_v_u - c.der_v_s, y[3] - y[1]]);
         assert!(g[1] < 0.0, "v < 0 on the compression side: the switch has fired");
+        // Without the KPIs the last indicator is 1.
+        let (mut model, mut vars) = exchange_car(1);
+        vars.kpis = false;
+        model.set_states(&vars, &states(y, [0.0; 3])).unwrap();
+        model.event_indicators(&vars, 0.2, &mut g).unwrap();
+        assert_eq!(g[2], 1.0);
     }
 
     /// The event update at `y` in `mode` after arming at `armed_at`, at t = 0.2.
@@ -309,7 +360,7 @@ mod tests {
         let c = model.calculate(&vars, 0.2).unwrap();
         assert_eq!(c.branch, -1);
         assert_eq!(c.events, 1);
-        let mut g = [0.0; 2];
+        let mut g = [0.0; 3];
         model.event_indicators(&vars, 0.2, &mut g).unwrap();
         assert!(g[0] > 0.0, "positive in the new mode: {g:?}");
         // A second update at the same point applies nothing more.
@@ -371,7 +422,7 @@ mod tests {
                 assert_eq!(c.v_s, c.v_u);
                 let momentum = vars.m_s * -0.2 + vars.m_u * -0.2001;
                 assert!(((vars.m_s + vars.m_u) * c.v_s - momentum).abs() < 1e-12);
-                let mut g = [0.0; 2];
+                let mut g = [0.0; 3];
                 model.event_indicators(&vars, 0.2, &mut g).unwrap();
                 assert!(g.iter().all(|g| *g > 0.0), "the lock holds: {g:?}");
             } else {

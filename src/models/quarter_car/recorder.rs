@@ -1,7 +1,9 @@
 //! What a step records along the solver's trajectory: the energy ledger, the
-//! extremes of the sprung acceleration, the mode switches and the last point.
+//! extremes of the sprung acceleration, the ride KPIs (when on), the mode
+//! switches and the last point.
 
 use super::energy::{EnergyLedger, powers};
+use super::kpi::{KpiStep, PointValues};
 use fmu_runtime::model::Events;
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
 use crate::solver::Observer;
@@ -14,6 +16,8 @@ pub(super) struct Recorder<'a> {
     pub(super) mode: Mode,
     pub(super) events: &'a mut Events,
     pub(super) last: Option<EndPoint>,
+    /// The ride KPIs, if they are on.
+    pub(super) kpis: Option<KpiStep<'a>>,
 }
 
 /// The solver's last point of a step with its right-hand side and the road
@@ -35,6 +39,10 @@ impl Observer<STATES, Mode> for Recorder<'_> {
         self.extremes = (self.extremes.0.min(a_s), self.extremes.1.max(a_s));
         let (x_i, v_i, _) = self.car.road.at(t);
         self.energy.add(t, powers(self.car, v_i, y, dydt));
+        if let Some(kpis) = &mut self.kpis {
+            let values = PointValues::of(self.car, kpis.kpis.static_load, y, dydt, x_i, v_i);
+            kpis.point(t, values);
+        }
         self.last = Some(EndPoint {
             t,
             y: *y,
@@ -50,8 +58,12 @@ impl Observer<STATES, Mode> for Recorder<'_> {
         }
     }
     fn midpoint(&mut self, t: f64, y: &State, dydt: &State, _: &Mode) {
-        let (_, v_i, _) = self.car.road.at(t);
+        let (x_i, v_i, _) = self.car.road.at(t);
         self.energy.midpoint = Some(powers(self.car, v_i, y, dydt));
+        if let Some(kpis) = &mut self.kpis {
+            let values = PointValues::of(self.car, kpis.kpis.static_load, y, dydt, x_i, v_i);
+            kpis.midpoint(values.x_rel, values.ratio);
+        }
     }
     fn wants_midpoints(&self) -> bool {
         true

@@ -2,6 +2,7 @@
 //! variables), and its reading back with every value checked.
 
 use super::QuarterCarModel;
+use super::kpi::Kpis;
 use crate::models::fitted_range::Excursions;
 use fmu_runtime::state::{StateError, StateReader, StateWriter};
 use crate::physics::mr_damper::Branch;
@@ -43,6 +44,36 @@ fn read_mode(input: &mut StateReader) -> Result<Mode, StateError> {
     }
 }
 
+fn write_kpis(out: &mut StateWriter, k: &Kpis) {
+    let reals = [k.window_start, k.static_load]
+        .into_iter()
+        .chain(k.filter)
+        .chain([k.sample.0, k.sample.1, k.sample.2, k.weighted.0, k.weighted.1])
+        .chain(k.integrals)
+        .chain([k.lift_off, k.x_rel_max]);
+    reals.for_each(|x| out.f64(x));
+}
+
+fn read_kpis(input: &mut StateReader) -> Result<Kpis, StateError> {
+    let mut f = || input.finite_f64();
+    let mut k = Kpis {
+        window_start: f()?,
+        static_load: f()?,
+        ..Kpis::default()
+    };
+    for x in k.filter.iter_mut() {
+        *x = f()?;
+    }
+    k.sample = (f()?, f()?, f()?);
+    k.weighted = (f()?, f()?);
+    for x in k.integrals.iter_mut() {
+        *x = f()?;
+    }
+    k.lift_off = f()?;
+    k.x_rel_max = f()?;
+    Ok(k)
+}
+
 impl QuarterCarModel {
     pub(super) fn write_snapshot(&self, out: &mut StateWriter) {
         out.bool(self.state.is_some());
@@ -82,6 +113,7 @@ impl QuarterCarModel {
         out.f64(v0);
         self.excursions.write(out);
         self.armed.iter().for_each(|armed| out.bool(*armed));
+        write_kpis(out, &self.kpis);
     }
 
     pub(super) fn read_snapshot(&mut self, input: &mut StateReader) -> Result<(), StateError> {
@@ -127,6 +159,7 @@ impl QuarterCarModel {
         for armed in self.armed.iter_mut() {
             *armed = input.bool()?;
         }
+        self.kpis = read_kpis(input)?;
         // Rebuilt from the restored parameters on first use.
         self.car = None;
         self.end = None;

@@ -116,7 +116,7 @@ impl QuarterCarModel {
         let wk = kpi::realisation();
         let x_rel = y[index::X_U] - y[index::X_S];
         let exchange = self.interface == Interface::ModelExchange;
-        let k = self.kpis.values(time, y[index::V_S], x_rel, tire_force / self.kpis.static_load, exchange);
+        let k = self.kpis.values(time, y[index::V_S], x_rel, kpi::tire_load_ratio(vars, tire_force), exchange);
         let a_s_wk_rate = wk.output(&wk.derivative(&self.kpis.filter, y[index::V_S]));
         let span = time - self.kpis.window_start;
         let rms_rate = |j: usize| {

@@ -33,6 +33,13 @@ pub(super) fn realisation() -> &'static Realisation {
     WK_TIMES_S.get_or_init(|| Realisation::new(1))
 }
 
+/// f_tire over the static load (m_s + m_u) g of the parameters, or 0 where
+/// they give no load (before initialization refuses such masses).
+pub(super) fn tire_load_ratio(vars: &super::Variables, tire_force: f64) -> f64 {
+    let static_load = (vars.m_s + vars.m_u) * GRAVITY;
+    if static_load > 0.0 { tire_force / static_load } else { 0.0 }
+}
+
 /// What the ride KPIs need of a solver point besides its time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct PointValues {

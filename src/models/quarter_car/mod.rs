@@ -153,7 +153,7 @@ impl Model for QuarterCarModel {
         let power = Self::energy_rates(&q, time, &y, &rate);
         let k = if vars.kpis {
             let x_rel = y[index::X_U] - y[index::X_S];
-            let ratio = e.tire_force / self.kpis.static_load;
+            let ratio = kpi::tire_load_ratio(vars, e.tire_force);
             let exchange = self.interface == Interface::ModelExchange;
             self.kpis.values(time, y[index::V_S], x_rel, ratio, exchange)
         } else {

@@ -10,6 +10,7 @@
 //! Conventions: docs/MODEL.md#model-exchange.
 
 use super::energy::powers;
+use super::kpi::tire_load_ratio;
 use crate::physics::comfort_weighting::ORDER;
 use super::{NOMINAL, QuarterCarModel, Variables, WATCHED};
 use crate::physics::quarter_car::{Mode, QuarterCar, STATES, State, index};
@@ -126,7 +127,7 @@ impl QuarterCarModel {
             *slot = *g;
         }
         if vars.kpis {
-            *contact = 1.0 + q.evaluate(&mode, time, &y).tire_force / self.kpis.static_load;
+            *contact = 1.0 + tire_load_ratio(vars, q.evaluate(&mode, time, &y).tire_force);
         }
         Ok(())
     }

@@ -164,14 +164,25 @@ def test_model_exchange_agrees_with_co_simulation():
     # continuous states there, lift-off an event indicator, the window's start a time
     # event) against Co-Simulation at a tight tolerance: the states agree to 1e-4 of
     # their amplitude (test_model_exchange.py); the KPIs, integrals of them, to 1e-3.
+    # The trace is compared at 0.1 ms Co-Simulation steps: a switch inside a sample period
+    # moves the Co-Simulation a_s_wk by about 1e3 s^-2 |jump of a_s| T^2 (docs/MODEL.md),
+    # 2.5e-3 m/s2 at 1 ms for this run's 2.2 m/s2 skyhook jumps, 2.5e-5 at 0.1 ms.
     start = dict(control=1, road_amplitude=0.025, road_frequency=1.2, kpi_start_time=0.5)
-    cs = run(dict(start, tolerance=1e-10), 3.0, 1e-3)
+    cs = run(dict(start, tolerance=1e-10), 3.0, 1e-4)
     me = run(start, 3.0, 1e-3, fmi_type="ModelExchange", relative_tolerance=1e-8)
     for k in ("a_s_wk_rms", "tire_load_ratio_rms", "x_rel_rms", "x_rel_max_abs"):
         print(f"{k}: CS {cs[k][-1]:.6g}, ME {me[k][-1]:.6g}")
         assert abs(me[k][-1] / cs[k][-1] - 1) < 1e-3, k
+    # fmpy adds rows at events: compare the rows on the output grid (the last at a time).
     amp = qs.amplitude(cs["a_s_wk"])
-    assert np.max(np.abs(me["a_s_wk"] - cs["a_s_wk"])) < 1e-3 * amp
+    grid = np.round(me["time"] / 1e-3)
+    on_grid = np.abs(me["time"] - grid * 1e-3) < 1e-12
+    last = np.append(grid[1:] != grid[:-1], True)
+    rows = on_grid & last
+    index = 10 * grid[rows].astype(int)
+    diff = np.max(np.abs(me["a_s_wk"][rows] - cs["a_s_wk"][index]))
+    print(f"a_s_wk: max |ME - CS| = {diff:.3e} of {amp:.3f} m/s2 at {np.count_nonzero(rows)} points")
+    assert diff < 1e-4 * amp
     assert np.all(me["a_s_wk_rms"][me["time"] < 0.5 - 1e-9] == 0)
 
 

@@ -75,7 +75,7 @@ static void expect(fmi2Status got, fmi2Status want, const char *what, long k) {
     }
 }
 
-enum { MAX_MODELS = 8, MAX_PARAMETERS = 8, MAX_INPUTS = 8, MAX_OUTPUTS = 32, MAX_STATES = 16, MAX_INDICATORS = 8 };
+enum { MAX_MODELS = 8, MAX_PARAMETERS = 8, MAX_INPUTS = 8, MAX_OUTPUTS = 32, MAX_STATES = 32, MAX_INDICATORS = 8 };
 
 /* An input's drive: offset + amplitude cos(2 pi frequency t + phase), phase in degrees. */
 struct drive {

@@ -100,10 +100,10 @@ fn declared_ranges_refuse_bad_currents_masses_gains_and_solver_settings() {
             refused(&mut sim, s, "fmi2SetReal", "outside its range");
         }
     }
-    for n in [-1, 2, i32::MAX, i32::MIN] {
+    for n in [-1, 5, i32::MAX, i32::MIN] {
         let mut sim = car();
         let s = sim.set_integer(&[quarter_car::vr::CONTROL], &[n]);
-        refused(&mut sim, s, "fmi2SetInteger", "outside its range [0, 1]");
+        refused(&mut sim, s, "fmi2SetInteger", "outside its range [0, 4]");
     }
     // Currents cannot be set out of range in any state, inputs included.
     let mut sim = damper();

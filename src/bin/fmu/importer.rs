@@ -333,6 +333,22 @@ impl<'a> Instance<'a> {
         // SAFETY: arrays of length 1.
         unsafe { (self.bin.f.fmi2SetRealInputDerivatives)(self.c, &vr, 1, order.as_ptr(), &value) }
     }
+    /// The `order`-th time derivatives of the Real outputs `vr`.
+    pub fn get_output_derivatives(&mut self, vr: &[u32], order: i32) -> (Status, Vec<f64>) {
+        let orders = vec![order as c_int; vr.len()];
+        let mut out = vec![f64::NAN; vr.len()];
+        // SAFETY: three arrays of the length passed.
+        let s = unsafe {
+            (self.bin.f.fmi2GetRealOutputDerivatives)(
+                self.c,
+                vr.as_ptr(),
+                vr.len(),
+                orders.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (s, out)
+    }
     pub fn get_state(&mut self, state: &mut *mut c_void) -> Status {
         // SAFETY: live instance, a valid place for the handle.
         unsafe { (self.bin.f.fmi2GetFMUstate)(self.c, state) }

@@ -1,6 +1,7 @@
 //! `cargo fmu`: packages every FMU into fmu/, with a binary for every platform
 //! whose toolchain is present, and runs each one once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
-//! packaged FMUs (CSV and SVG in the folder it prints).
+//! packaged FMUs (CSV and SVG in the folder it prints). `cargo fmu ride`: a ride
+//! study of Road.fmu coupled to QuarterCar.fmu (ride/).
 
 mod demo;
 mod documentation;
@@ -10,6 +11,7 @@ mod measure;
 mod paper;
 mod platforms;
 mod plot;
+mod ride;
 mod run;
 mod summary;
 mod transmissibility;
@@ -39,6 +41,18 @@ enum Command {
         /// Folder for the CSV files and plots
         #[arg(long, default_value = paper::DEFAULT_RESULTS)]
         results: PathBuf,
+    },
+    /// Package the FMUs and run a ride study: Road.fmu into QuarterCar.fmu
+    Ride {
+        /// The study file
+        #[arg(default_value = ride::DEFAULT_STUDY)]
+        study: PathBuf,
+        /// Folder for ride.csv and the plots
+        #[arg(long, default_value = ride::DEFAULT_RESULTS)]
+        results: PathBuf,
+        /// Threads for the runs (default: one per core); the results do not depend on it
+        #[arg(long)]
+        threads: Option<usize>,
     },
 }
 
@@ -90,6 +104,17 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Paper { results }) => paper::reproduce(&cli.out, &results),
+        Some(Command::Ride {
+            study,
+            results,
+            threads,
+        }) => ride::ride(
+            &cli.out,
+            &study,
+            &results,
+            threads,
+            Path::new(paper::DOCS_FIGURES_DIR),
+        ),
     });
     match result {
         Ok(()) => ExitCode::SUCCESS,

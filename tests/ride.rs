@@ -119,7 +119,10 @@ fn a_tiny_study_writes_one_row_per_run_with_finite_kpis() {
         study.kpis.iter().map(String::as_str).collect::<Vec<_>>()[..]
     );
     for (line, controller) in lines[1..].iter().zip(["passive,0", "skyhook,1"]) {
-        assert!(line.starts_with(&format!("D,25.0,{controller},3,")), "{line}");
+        assert!(
+            line.starts_with(&format!("D,25.0,{controller},3,")),
+            "{line}"
+        );
         let kpis: Vec<f64> = line
             .split(',')
             .skip(5)

@@ -1,5 +1,6 @@
 //! `cargo fmu`: packages every FMU into fmu/, with a binary for every platform
-//! whose toolchain is present, and runs each one once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
+//! whose toolchain is present, and the system of Road.fmu and QuarterCar.fmu
+//! into fmu/RideSystem.ssp (ssp.rs), and runs each FMU once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
 //! packaged FMUs (CSV and SVG in the folder it prints). `cargo fmu ride`: a ride
 //! study of Road.fmu coupled to QuarterCar.fmu (ride/).
 
@@ -13,6 +14,7 @@ mod platforms;
 mod plot;
 mod ride;
 mod run;
+mod ssp;
 mod summary;
 mod transmissibility;
 
@@ -87,6 +89,11 @@ fn package_all(out: &Path, host_only: bool) -> Result<Vec<PathBuf>, String> {
         .map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path);
     }
+    let system = ssp::write(out)?;
+    println!(
+        "packaged {} (Road.fmu into QuarterCar.fmu)",
+        system.display()
+    );
     for skipped in &binaries.skipped {
         println!("{skipped}");
     }

@@ -140,6 +140,30 @@ impl Model for Road {
         })
     }
 
+    /// `dx_r/dt = v_r` and `dv_r/dt = speed^2 d2z/ds2`, closed forms as the
+    /// outputs are; a master passes `dv_r/dt` to a consumer that interpolates
+    /// its inputs. The curvature is continuous at a bump's edges, so only
+    /// `dx_r/dt` (which is `v_r`) has a side there.
+    fn output_derivatives_into(
+        &self,
+        vars: &Variables,
+        time: f64,
+        outputs: &[usize],
+        rates: &mut [f64],
+    ) -> Result<(), String> {
+        let s = vars.speed * time;
+        self.with_profile(vars, |p| {
+            for (&index, rate) in outputs.iter().zip(rates.iter_mut()) {
+                *rate = match VARIABLES[index].value_reference {
+                    vr::X_R => vars.speed * p.at_side(s, self.before_event(vars, p, time)).1,
+                    vr::V_R => vars.speed * vars.speed * p.curvature(s),
+                    _ => return Err(format!("{} has no time derivative", VARIABLES[index].name)),
+                };
+            }
+            Ok(())
+        })?
+    }
+
     /// Nothing to advance: the outputs at `time + h` are the profile there.
     fn do_step(&mut self, _: &Variables, _: f64, _: f64, _: &mut Events) -> Result<(), String> {
         Ok(())

@@ -144,3 +144,46 @@ fn a_calculation_with_other_parameters_builds_their_profile() {
     assert_eq!(road.calculate(&other, 1.3).unwrap(), fresh.calculate(&other, 1.3).unwrap());
     assert_ne!(road.calculate(&vars, 1.3).unwrap().x_r, fresh.calculate(&other, 1.3).unwrap().x_r);
 }
+
+#[test]
+fn output_derivatives_are_v_r_and_speed_squared_times_the_curvature() {
+    let vars = Variables {
+        speed: 17.0,
+        bump_height: 0.04,
+        bump_position: 30.0,
+        ..Variables::default()
+    };
+    let road = initialised(&vars, Interface::CoSimulation);
+    let profile = RoadProfile::new(road_parameters(&vars).unwrap()).unwrap();
+    let index = |vr: u32| {
+        VARIABLES
+            .iter()
+            .position(|v| v.value_reference == vr && v.kind == fmu_runtime::variables::VariableType::Real)
+            .unwrap()
+    };
+    let outputs = [index(vr::X_R), index(vr::V_R)];
+    let mut rates = [f64::NAN; 2];
+    for i in 0..300 {
+        let t = i as f64 * 0.01;
+        road.output_derivatives_into(&vars, t, &outputs, &mut rates)
+            .unwrap();
+        let c = road.calculate(&vars, t).unwrap();
+        assert_eq!(rates[0], c.v_r, "t = {t}");
+        assert_eq!(rates[1], 17.0 * 17.0 * profile.curvature(17.0 * t), "t = {t}");
+        // Against a central difference of v_r in time.
+        let h = 1e-6;
+        let difference = (road.calculate(&vars, t + h).unwrap().v_r
+            - road.calculate(&vars, t - h).unwrap().v_r)
+            / (2.0 * h);
+        // (not across the bump's edges, where v_r jumps)
+        let near_edge = [30.0, 32.0].iter().any(|e| (17.0 * t - e).abs() < 1e-3);
+        if !near_edge {
+            assert!((difference - rates[1]).abs() < 1e-3 * rates[1].abs().max(1.0), "t = {t}");
+        }
+    }
+    let other = [index(vr::DISTANCE)];
+    let error = road
+        .output_derivatives_into(&vars, 1.0, &other, &mut rates[..1])
+        .unwrap_err();
+    assert!(error.contains("distance"), "{error}");
+}

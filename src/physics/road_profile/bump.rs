@@ -34,6 +34,18 @@ impl Bump {
         (self.height * sin, self.height * PI / self.length * cos)
     }
 
+    /// `d2z/ds2` at `s`: `-height (pi / length)^2 sin(pi u)`, zero at both ends
+    /// and outside, so continuous where the slope jumps (no side to choose).
+    pub fn curvature(&self, s: f64) -> f64 {
+        if !(s >= self.position && s < self.end()) {
+            return 0.0;
+        }
+        let u = (s - self.position) / self.length;
+        let (sin, _) = sin_cos_turns(0.5 * u);
+        let k = PI / self.length;
+        -self.height * k * k * sin
+    }
+
     /// `(z, dz/ds)` at `s` as the limit from below: at an edge the value before it.
     pub fn at_left(&self, s: f64) -> (f64, f64) {
         if s == self.position {

@@ -77,6 +77,8 @@ struct Term {
     amplitude: f64,
     /// `2 pi frequency amplitude`: the slope's amplitude, 1/m times m.
     slope: f64,
+    /// `2 pi frequency` times that: the curvature's amplitude, 1/m.
+    curvature: f64,
 }
 
 /// The profile of a set of parameters.
@@ -111,6 +113,7 @@ impl RoadProfile {
                 phase: phases.next_unit(),
                 amplitude,
                 slope: TAU * frequency * amplitude,
+                curvature: TAU * frequency * (TAU * frequency * amplitude),
             },
         )
         .collect();
@@ -164,6 +167,20 @@ impl RoadProfile {
             slope += bslope;
         }
         (z, slope)
+    }
+
+    /// `d2z/ds2` at `s`, 1/m: the cosines' second derivatives in the order of
+    /// [`Self::at_side`], plus the bump's, which is continuous at its edges.
+    pub fn curvature(&self, s: f64) -> f64 {
+        let mut curvature = 0.0;
+        for t in &self.terms {
+            let (_, cos) = sin_cos_turns(t.frequency * s + t.phase);
+            curvature -= t.curvature * cos;
+        }
+        if let Some(bump) = &self.parameters.bump {
+            curvature += bump.curvature(s);
+        }
+        curvature
     }
 }
 

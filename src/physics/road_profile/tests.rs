@@ -53,6 +53,62 @@ fn the_slope_is_the_derivative_of_the_profile() {
 }
 
 #[test]
+fn the_curvature_is_the_derivative_of_the_slope() {
+    let road = class_c(3, None);
+    // As for the slope, one order up: h^2/6 times the fourth derivative, plus
+    // the rounding of the slope (1e-16 of its amplitudes' sum) over 2 h.
+    let h = 1e-4;
+    let fourth: f64 = road
+        .terms
+        .iter()
+        .map(|t| t.amplitude * (TAU * t.frequency).powi(4))
+        .sum();
+    let slope_scale: f64 = road.terms.iter().map(|t| t.slope).sum();
+    let bound = h * h / 6.0 * fourth + 4.0 * 1e-16 * slope_scale / h;
+    let mut largest: f64 = 0.0;
+    for i in 0..500 {
+        let s = i as f64 * 3.1;
+        let difference = (road.at(s + h).1 - road.at(s - h).1) / (2.0 * h);
+        assert!((difference - road.curvature(s)).abs() < bound, "{s}");
+        largest = largest.max(road.curvature(s).abs());
+    }
+    // The bound is far below the values it judges.
+    assert!(bound < 1e-4 * largest, "{bound} against {largest}");
+}
+
+#[test]
+fn the_bumps_curvature_is_continuous_at_its_edges() {
+    let bump = Bump {
+        height: 0.05,
+        length: 2.0,
+        position: 10.0,
+    };
+    let road = class_c(3, Some(bump));
+    let flat = class_c(3, None);
+    let k = PI / 2.0;
+    for (s, expected) in [
+        (9.0, 0.0),
+        (10.0, 0.0),
+        (11.0, -0.05 * k * k),
+        (10.5, -0.05 * k * k * (PI / 4.0).sin()),
+        (12.0, 0.0),
+        (13.0, 0.0),
+    ] {
+        let own = road.curvature(s) - flat.curvature(s);
+        assert!(
+            (own - expected).abs() < 1e-15,
+            "{s}: {own} against {expected}"
+        );
+    }
+    // Inside, the derivative of the bump's slope.
+    let h = 1e-5;
+    for s in [10.3, 11.0, 11.9] {
+        let difference = (bump.at(s + h).1 - bump.at(s - h).1) / (2.0 * h);
+        assert!((difference - bump.curvature(s)).abs() < 1e-8, "{s}");
+    }
+}
+
+#[test]
 fn seeds_give_different_profiles_of_the_same_spectrum() {
     let a = class_c(1, None);
     let b = class_c(2, None);

@@ -186,6 +186,7 @@ fn coupling<'a>(road: Vec<(&'a str, Value)>, outputs: &'a [String], steps: usize
         steps,
         step: 1e-3,
         outputs,
+        road_rates: true,
     }
 }
 
@@ -245,4 +246,55 @@ fn a_flat_road_leaves_the_car_at_rest() {
     })
     .unwrap();
     assert!(values.iter().all(|x| *x == 0.0), "{outputs:?} = {values:?}");
+}
+
+/// x_s at every communication point of a class D run at 30 m/s, skyhook.
+fn sprung_displacement(fmus: &Fmus, step: f64, steps: usize, road_rates: bool) -> Vec<f64> {
+    let x_s = fmus.car_variables.real("x_s").unwrap();
+    let road = vec![
+        ("road_class", Value::Integer(4)),
+        ("speed", Value::Real(30.0)),
+        ("seed", Value::Integer(5)),
+    ];
+    let mut trace = Vec::new();
+    // A tight solver tolerance, so the input's extrapolation is what differs.
+    let run = Coupling {
+        step,
+        road_rates,
+        car_parameters: vec![
+            ("control", Value::Integer(1)),
+            ("tolerance", Value::Real(1e-10)),
+        ],
+        ..coupling(road, &[], steps)
+    };
+    coupling::run(fmus, &run, |_, car| {
+        trace.push(car.real(x_s));
+        Ok(())
+    })
+    .unwrap();
+    trace
+}
+
+#[test]
+fn roads_acceleration_brings_the_run_closer_to_a_fine_step() {
+    let _turn = turn();
+    let fmus = open();
+    // A tenth of the step, with Road's dv_r/dt: the reference at every tenth point.
+    let fine = sprung_displacement(&fmus, 1e-4, 4000, true);
+    let reference: Vec<f64> = fine.iter().step_by(10).copied().collect();
+    let error = |trace: Vec<f64>| {
+        trace
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let with_rates = error(sprung_displacement(&fmus, 1e-3, 400, true));
+    let without = error(sprung_displacement(&fmus, 1e-3, 400, false));
+    let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    println!(
+        "x_s error against h / 10: {with_rates:.3e} m with dv_r/dt, {without:.3e} m without (of {scale:.3e} m)"
+    );
+    // Measured: 2.2e-7 m against 5.0e-7 m.
+    assert!(with_rates < 0.6 * without, "{with_rates} against {without}");
 }

@@ -42,6 +42,9 @@ pub struct Coupling<'a> {
     pub step: f64,
     /// QuarterCar outputs read at the end.
     pub outputs: &'a [String],
+    /// Whether Road's `dv_r/dt` is passed on where Road gives it (else
+    /// QuarterCar extrapolates with the change of `v_r` over the last step).
+    pub road_rates: bool,
 }
 
 /// One communication point as both FMUs see it, for checks of the coupling.
@@ -63,10 +66,12 @@ struct RoadPort {
 }
 
 impl RoadPort {
-    fn read(&self, road: &mut Instance, t: f64) -> Result<Exchange, String> {
+    /// Road's outputs at `t`; `rates`: and their derivatives, which FMI
+    /// allows only after initialization.
+    fn read(&self, road: &mut Instance, t: f64, rates: bool) -> Result<Exchange, String> {
         let (status, y) = road.get_real(&[self.x_r, self.v_r]);
         check(status, "Road: fmi2GetReal", road)?;
-        let a_r = if self.rates {
+        let a_r = if self.rates && rates {
             let (status, rate) = road.get_output_derivatives(&[self.v_r], 1);
             check(status, "Road: fmi2GetRealOutputDerivatives", road)?;
             Some(rate[0])
@@ -140,7 +145,7 @@ pub fn run(
     let road_port = RoadPort {
         x_r: rv.real("x_r")?,
         v_r: rv.real("v_r")?,
-        rates: rv.max_output_derivative_order >= 1,
+        rates: coupling.road_rates && rv.max_output_derivative_order >= 1,
     };
     let car_port = CarPort {
         x_r: cv.real("x_r")?,
@@ -158,7 +163,7 @@ pub fn run(
     initialize(&mut road, rv, &coupling.road_parameters, stop)?;
     initialize(&mut car, cv, &coupling.car_parameters, stop)?;
     // The road under the tire from the start, so the initial state sees it.
-    let start = road_port.read(&mut road, 0.0)?;
+    let start = road_port.read(&mut road, 0.0, false)?;
     car_port.write(&mut car, &start)?;
     check(
         road.exit_initialization_mode(),
@@ -172,7 +177,7 @@ pub fn run(
     )?;
     for k in 0..=n {
         let t = k as f64 * h;
-        let exchange = road_port.read(&mut road, t)?;
+        let exchange = road_port.read(&mut road, t, true)?;
         car_port.write(&mut car, &exchange)?;
         observe(&exchange, &mut car).map_err(|e| format!("t = {} s: {e}", exchange.t))?;
         if k == n {

@@ -65,6 +65,7 @@ fn coupling_of<'a>(study: &'a Study, point: &RunPoint) -> Coupling<'a> {
         steps: study.steps(),
         step: study.communication_step,
         outputs: &study.kpis,
+        road_rates: true,
     }
 }
 

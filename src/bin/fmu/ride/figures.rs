@@ -39,13 +39,16 @@ fn points(
         .collect()
 }
 
-fn series(study: &Study, controller: usize, points: Vec<(f64, f64)>) -> Series {
-    Series::line(
+/// A controller's line; `legend`: with its legend entry (only the first
+/// panel of a figure has the legend, the colours are the same in all).
+fn series(study: &Study, controller: usize, points: Vec<(f64, f64)>, legend: bool) -> Series {
+    let line = Series::line(
         study.controllers[controller].name.clone(),
         points,
         color(controller),
     )
-    .with_dots()
+    .with_dots();
+    if legend { line } else { line.unlabelled() }
 }
 
 /// Writes the plots into `dir` and returns their paths (no trade-off plot
@@ -74,6 +77,7 @@ pub fn write(dir: &Path, study: &Study, means: &[Mean]) -> Result<Vec<PathBuf>, 
                             study,
                             c,
                             points(means, class, c, |m| (m.kpis[x], m.kpis[y])),
+                            class == 0,
                         )
                     })
                     .collect();
@@ -106,6 +110,7 @@ pub fn write(dir: &Path, study: &Study, means: &[Mean]) -> Result<Vec<PathBuf>, 
                         study,
                         c,
                         points(means, class, c, |m| (speeds[m.speed], m.kpis[k])),
+                        k == 0 && class == 0,
                     )
                 })
                 .collect();

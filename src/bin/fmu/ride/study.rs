@@ -269,6 +269,16 @@ mod tests {
         assert_eq!(study.controllers[1].parameters["k_sky"], Value::Real(7.0));
     }
 
+    #[test]
+    fn the_default_study_reads() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(crate::ride::DEFAULT_STUDY);
+        let study = Study::read(&path).unwrap();
+        assert_eq!(study.runs().len(), 3 * 3 * 5 * 2);
+        assert_eq!(study.kpis, DEFAULT_KPIS);
+        let controls: Vec<i64> = study.controllers.iter().map(|c| c.control).collect();
+        assert_eq!(controls, [0, 1, 2, 3, 4]);
+    }
+
     fn error_of(edit: (&str, &str)) -> String {
         assert!(SMALL.contains(edit.0), "{}", edit.0);
         Study::parse(&SMALL.replace(edit.0, edit.1)).unwrap_err()

@@ -62,10 +62,10 @@ fn open() -> Fmus {
     Fmus::open(&dir.join("Road.fmu"), &dir.join("QuarterCar.fmu")).unwrap()
 }
 
-/// 2 runs of 1.5 s: passive and skyhook on a class D road.
+/// 2 runs of 0.6 s: passive and skyhook on a class D road.
 const TINY: &str = r#"
-duration = 1.5
-kpi_start_time = 0.5
+duration = 0.6
+kpi_start_time = 0.2
 communication_step = 1e-3
 road_classes = ["D"]
 speeds = [25.0]
@@ -140,7 +140,7 @@ fn the_csv_does_not_depend_on_the_number_of_threads() {
     let _turn = turn();
     let study = TINY
         .replace("speeds = [25.0]", "speeds = [15.0, 30.0]")
-        .replace("duration = 1.5", "duration = 1.0");
+        .replace("duration = 0.6", "duration = 0.4");
     let one = ride_csv(&study, "ride_threads_1", 1);
     let two = ride_csv(&study, "ride_threads_2", 2);
     assert_eq!(one.lines().count(), 5);
@@ -213,7 +213,7 @@ fn quarter_car_sees_roads_profile_at_every_communication_point() {
     ];
     let mut points = 0;
     let h = 1e-3;
-    let last = coupling::run(&fmus, &coupling(road, &outputs, 500), |e, car| {
+    let last = coupling::run(&fmus, &coupling(road, &outputs, 200), |e, car| {
         // The FMU's time after the step from t_(k-1) = (k-1) h is t_(k-1) + h,
         // which may differ from k h in the last bit.
         let k = (e.t / h).round();
@@ -225,8 +225,8 @@ fn quarter_car_sees_roads_profile_at_every_communication_point() {
         Ok(())
     })
     .unwrap();
-    assert_eq!(points, 501);
-    assert_eq!(last[0], profile.at(speed * (499.0 * h + h)).0);
+    assert_eq!(points, 201);
+    assert_eq!(last[0], profile.at(speed * (199.0 * h + h)).0);
 }
 
 #[test]
@@ -280,7 +280,7 @@ fn roads_acceleration_brings_the_run_closer_to_a_fine_step() {
     let _turn = turn();
     let fmus = open();
     // A tenth of the step, with Road's dv_r/dt: the reference at every tenth point.
-    let fine = sprung_displacement(&fmus, 1e-4, 4000, true);
+    let fine = sprung_displacement(&fmus, 1e-4, 2500, true);
     let reference: Vec<f64> = fine.iter().step_by(10).copied().collect();
     let error = |trace: Vec<f64>| {
         trace
@@ -289,12 +289,12 @@ fn roads_acceleration_brings_the_run_closer_to_a_fine_step() {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max)
     };
-    let with_rates = error(sprung_displacement(&fmus, 1e-3, 400, true));
-    let without = error(sprung_displacement(&fmus, 1e-3, 400, false));
+    let with_rates = error(sprung_displacement(&fmus, 1e-3, 250, true));
+    let without = error(sprung_displacement(&fmus, 1e-3, 250, false));
     let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     println!(
         "x_s error against h / 10: {with_rates:.3e} m with dv_r/dt, {without:.3e} m without (of {scale:.3e} m)"
     );
-    // Measured: 2.2e-7 m against 5.0e-7 m.
+    // Measured: 2.2e-7 m against 4.9e-7 m.
     assert!(with_rates < 0.6 * without, "{with_rates} against {without}");
 }

@@ -229,23 +229,49 @@ fn quarter_car_sees_roads_profile_at_every_communication_point() {
     assert_eq!(last[0], profile.at(speed * (199.0 * h + h)).0);
 }
 
+/// QuarterCar alone, its road inputs left at their start values of 0, with
+/// control 1 as `coupling` sets it: `outputs` after `steps` steps of 1 ms.
+fn car_alone(fmus: &Fmus, outputs: &[String], steps: usize) -> Vec<f64> {
+    let cv = &fmus.car_variables;
+    let mut car = fmus.car.instantiate("alone").unwrap();
+    cv.set(&mut car, "control", &Value::Integer(1)).unwrap();
+    assert_eq!(
+        car.setup_experiment(0.0, Some(steps as f64 * 1e-3)),
+        importer::OK
+    );
+    assert_eq!(car.enter_initialization_mode(), importer::OK);
+    assert_eq!(car.exit_initialization_mode(), importer::OK);
+    for k in 0..steps {
+        assert_eq!(car.do_step(k as f64 * 1e-3, 1e-3), importer::OK);
+    }
+    let vrs: Vec<u32> = outputs.iter().map(|n| cv.real(n).unwrap()).collect();
+    let (status, values) = car.get_real(&vrs);
+    assert_eq!(status, importer::OK);
+    values
+}
+
 #[test]
-fn a_flat_road_leaves_the_car_at_rest() {
+fn a_flat_road_is_the_car_alone() {
     let _turn = turn();
     let fmus = open();
     let study = Study::parse(TINY).unwrap();
     let mut outputs = study.kpis.clone();
-    outputs.extend(["x_s", "x_u", "a_s"].map(String::from));
+    outputs.extend(["x_s", "x_u", "a_s", "f_tire"].map(String::from));
     let road = vec![
         ("road_class", Value::Integer(0)),
         ("Gd_n0", Value::Real(0.0)),
     ];
-    let values = coupling::run(&fmus, &coupling(road, &outputs, 300), |e, _| {
-        assert_eq!((e.x_r, e.v_r), (0.0, 0.0));
+    let coupled = coupling::run(&fmus, &coupling(road, &outputs, 300), |e, _| {
+        assert_eq!((e.x_r, e.v_r, e.a_r), (0.0, 0.0, Some(0.0)));
         Ok(())
     })
     .unwrap();
-    assert!(values.iter().all(|x| *x == 0.0), "{outputs:?} = {values:?}");
+    // The damper's force at rest is not zero (its hysteresis), so the car
+    // settles and the KPIs are small but not zero: the coupling must add
+    // nothing to that, bit for bit.
+    let alone = car_alone(&fmus, &outputs, 300);
+    assert_eq!(coupled, alone, "{outputs:?}");
+    assert!(coupled.iter().all(|x| x.is_finite()));
 }
 
 /// x_s at every communication point of a class D run at 30 m/s, skyhook.
@@ -297,4 +323,50 @@ fn roads_acceleration_brings_the_run_closer_to_a_fine_step() {
     );
     // Measured: 2.2e-7 m against 4.9e-7 m.
     assert!(with_rates < 0.6 * without, "{with_rates} against {without}");
+}
+
+#[test]
+fn the_kpi_window_starts_at_the_studys_kpi_start_time() {
+    let _turn = turn();
+    let fmus = open();
+    let x_rel = fmus.car_variables.real("x_rel").unwrap();
+    let road = vec![
+        ("road_class", Value::Integer(4)),
+        ("speed", Value::Real(25.0)),
+        ("seed", Value::Integer(3)),
+    ];
+    let outputs = ["x_rel_rms".to_string()];
+    let start = 0.2;
+    let mut run = coupling(road, &outputs, 600);
+    run.car_parameters
+        .push(("kpi_start_time", Value::Real(start)));
+    let mut samples = Vec::new();
+    let kpi = coupling::run(&fmus, &run, |e, car| {
+        samples.push((e.t, car.real(x_rel)));
+        Ok(())
+    })
+    .unwrap()[0];
+    // The trapezoidal mean square of the 1 ms samples: the KPI integrates over
+    // the solver's own points, which differ from these by the sampling.
+    let rms = |from: f64| {
+        let window: Vec<f64> = samples
+            .iter()
+            .filter(|(t, _)| *t >= from - 1e-9)
+            .map(|(_, x)| x * x)
+            .collect();
+        let sum: f64 = window.windows(2).map(|w| 0.5 * (w[0] + w[1])).sum();
+        (sum / (window.len() - 1) as f64).sqrt()
+    };
+    let (windowed, whole) = (rms(start), rms(0.0));
+    println!(
+        "x_rel_rms {kpi:.5e} m; samples from {start} s {windowed:.5e} m, from 0 {whole:.5e} m"
+    );
+    assert!(
+        (kpi / windowed - 1.0).abs() < 0.01,
+        "{kpi} against {windowed}"
+    );
+    assert!(
+        (whole / windowed - 1.0).abs() > 0.03,
+        "the window matters here"
+    );
 }

@@ -273,7 +273,7 @@ mod tests {
     fn the_default_study_reads() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(crate::ride::DEFAULT_STUDY);
         let study = Study::read(&path).unwrap();
-        assert_eq!(study.runs().len(), 3 * 3 * 5 * 2);
+        assert_eq!(study.runs().len(), 3 * 5 * 5 * 2);
         assert_eq!(study.kpis, DEFAULT_KPIS);
         let controls: Vec<i64> = study.controllers.iter().map(|c| c.control).collect();
         assert_eq!(controls, [0, 1, 2, 3, 4]);

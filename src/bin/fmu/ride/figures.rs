@@ -114,6 +114,16 @@ pub fn write(dir: &Path, study: &Study, means: &[Mean]) -> Result<Vec<PathBuf>, 
                     )
                 })
                 .collect();
+            // A KPI that is zero throughout (no lift-off on a smooth road) gets
+            // an axis of its own rather than one of rounding width.
+            if panel
+                .series
+                .iter()
+                .flat_map(|s| &s.points)
+                .all(|p| p.1 == 0.0)
+            {
+                panel.y_range = Some((0.0, 1.0));
+            }
             panels.push(panel);
         }
     }

@@ -1,7 +1,7 @@
 //! One coupled run through the two FMUs' C APIs: Road's `x_r`, `v_r` into
-//! QuarterCar's inputs of the same names at every communication point, a
-//! Jacobi-free sequence (Road is a function of time, with no inputs, so it is
-//! exact to read it at the point and then step both). Where Road gives output
+//! QuarterCar's inputs of the same names at every communication point. Road
+//! has no inputs and its outputs are a function of time, so reading it at the
+//! point and then stepping both needs no iteration. Where Road gives output
 //! derivatives, `dv_r/dt` is passed on as the derivative of QuarterCar's
 //! `v_r`, which then follows the road inside a step to second order with the
 //! road's own acceleration instead of a backward difference.

@@ -1,6 +1,8 @@
 //! `cargo fmu`: packages every FMU into fmu/, with a binary for every platform
-//! whose toolchain is present, and runs each one once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
-//! packaged FMUs (CSV and SVG in the folder it prints). `cargo fmu fit DATA.csv`:
+//! whose toolchain is present, and the system of Road.fmu and QuarterCar.fmu
+//! into fmu/RideSystem.ssp (ssp.rs), and runs each FMU once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
+//! packaged FMUs (CSV and SVG in the folder it prints). `cargo fmu ride`: a ride
+//! study of Road.fmu coupled to QuarterCar.fmu (ride/). `cargo fmu fit DATA.csv`:
 //! fits the damper's parameters to measurements and packages FMUs with them.
 
 mod demo;
@@ -12,7 +14,9 @@ mod measure;
 mod paper;
 mod platforms;
 mod plot;
+mod ride;
 mod run;
+mod ssp;
 mod summary;
 mod transmissibility;
 
@@ -45,6 +49,18 @@ enum Command {
     /// Fit the damper parameters to measured force-velocity-current tests, and
     /// package MRDamper.fmu and QuarterCar.fmu with them
     Fit(fit::FitArgs),
+    /// Package the FMUs and run a ride study: Road.fmu into QuarterCar.fmu
+    Ride {
+        /// The study file
+        #[arg(default_value = ride::DEFAULT_STUDY)]
+        study: PathBuf,
+        /// Folder for ride.csv and the plots
+        #[arg(long, default_value = ride::DEFAULT_RESULTS)]
+        results: PathBuf,
+        /// Threads for the runs (default: one per core); the results do not depend on it
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 fn package_all(out: &Path, host_only: bool) -> Result<Vec<PathBuf>, String> {
@@ -78,6 +94,11 @@ fn package_all(out: &Path, host_only: bool) -> Result<Vec<PathBuf>, String> {
         .map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path);
     }
+    let system = ssp::write(out)?;
+    println!(
+        "packaged {} (Road.fmu into QuarterCar.fmu)",
+        system.display()
+    );
     for skipped in &binaries.skipped {
         println!("{skipped}");
     }
@@ -98,6 +119,17 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Paper { results }) => paper::reproduce(&cli.out, &results),
+        Some(Command::Ride {
+            study,
+            results,
+            threads,
+        }) => ride::ride(
+            &cli.out,
+            &study,
+            &results,
+            threads,
+            Path::new(paper::DOCS_FIGURES_DIR),
+        ),
         Some(Command::Fit(_)) => unreachable!("fitted above"),
     });
     exit(result)

@@ -34,6 +34,10 @@ RUNS = {
     "continuous_skyhook_25mm_10Hz": (dict(control=CONTINUOUS_SKYHOOK, road_amplitude=0.025, road_frequency=10.0), 2.0),
 }
 ON_OFF_RUNS = [n for n, (start, _) in RUNS.items() if start["control"] in (GROUNDHOOK, HYBRID)]
+# The runs with committed reference data: the continuous skyhook at 10 Hz has none,
+# because the reference's own accuracy check (its re-run at rtol/10) did not finish
+# in over 30 min of CPU (reference/README.md); the other tests still run it.
+REFERENCE_RUNS = [n for n in RUNS if n != "continuous_skyhook_25mm_10Hz"]
 G = 9.80665
 
 
@@ -60,7 +64,7 @@ def fmu_run(name, **overrides):
 # ---- against the reference ------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", list(RUNS))
+@pytest.mark.parametrize("name", REFERENCE_RUNS)
 def test_reference_is_accurate_enough(name):
     """The reference's own error (its difference to a re-run at rtol/10, same switch
     sequence) is at most a tenth of what is asked of the FMU, and BDF agrees."""
@@ -73,7 +77,7 @@ def test_reference_is_accurate_enough(name):
     assert cross <= 0.1 * REQUIRED_ACCURACY, acc["cross_method"]
 
 
-@pytest.mark.parametrize("name", list(RUNS))
+@pytest.mark.parametrize("name", REFERENCE_RUNS)
 def test_against_reference(qc_fmu, name):
     """Every state at every 1 ms point within 1e-4 of its amplitude, at tolerance 1e-9
     (the outputs read after doStep(t_k, h) belong to t_k + h, as the reference's rows)."""

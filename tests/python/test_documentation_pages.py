@@ -28,6 +28,8 @@ SHOWN = {
     "MRDamper": ["fig3a_force_velocity.svg", "fig3b_force_velocity.svg"],
     "QuarterCar": ["fig9_transmissibility.svg", "fig8_gain.svg"],
 }
+# The README's plots of the default ride study, which `cargo fmu ride` draws (no FMU page shows them).
+RIDE_FIGURES = ["ride_speed.svg", "ride_trade_off.svg"]
 
 # A page beside index.html that loads it in a frame and reports, for every <img> of it, whether it
 # loaded, its natural and shown size, and how many pixels of it drawn small on a canvas are not white.
@@ -121,13 +123,34 @@ def test_paper_code_draws_the_committed_figures(tmp_path):
         text=True,
     )
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
-    committed = sorted(p.name for p in FIGURES.glob("*.svg"))
+    committed = sorted(p.name for p in FIGURES.glob("*.svg") if p.name not in RIDE_FIGURES)
     assert committed == sorted({f for shown in SHOWN.values() for f in shown})
     for figure in committed:
         drawn = (results / figure).read_bytes()
         assert drawn == (FIGURES / figure).read_bytes(), (
             f"{figure}: `cargo fmu paper` draws it differently from docs/figures/ "
             "(run `cargo fmu paper`, then `cargo fmu`, and commit docs/figures/)"
+        )
+
+
+def test_ride_study_draws_the_committed_ride_figures(tmp_path):
+    """`cargo fmu ride` on the default study (into a scratch folder, so docs/figures/ stays as it
+    is) draws the README's two ride plots byte for byte, so their numbers are today's model's."""
+    cargo = shutil.which("cargo")
+    assert cargo, "cargo not on PATH"
+    results = tmp_path / "ride"
+    run = subprocess.run(
+        [cargo, "fmu", "--host-only", "--out", str(tmp_path / "fmu"), "ride", "--results", str(results)],
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert sorted(p.name for p in FIGURES.glob("ride_*.svg")) == RIDE_FIGURES
+    for figure in RIDE_FIGURES:
+        assert (results / figure).read_bytes() == (FIGURES / figure).read_bytes(), (
+            f"{figure}: `cargo fmu ride` draws it differently from docs/figures/ "
+            "(run `cargo fmu ride`, which copies the default study's plots there, and commit them)"
         )
 
 

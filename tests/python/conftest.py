@@ -1,4 +1,4 @@
-"""Fixtures for the fmpy tests of MRDamper.fmu.
+"""Fixtures for the fmpy tests: MRDamper.fmu's, and `qc_fmu`, QuarterCar.fmu's path.
 
 The FMU is taken from the environment variable MRDAMPER_FMU, default
 <repo>/fmu/MRDamper.fmu, where <repo> is found from this file's location
@@ -51,3 +51,18 @@ def unzip_dir(fmu_path, tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def model_description(fmu_path):
     return fmpy.read_model_description(str(fmu_path))
+
+
+@pytest.fixture(scope="session")
+def qc_fmu() -> Path:
+    """QuarterCar.fmu: environment variable QUARTERCAR_FMU, default <repo>/fmu/QuarterCar.fmu."""
+    import qc_support
+
+    path = qc_support.fmu_path()
+    if not path.is_file():
+        pytest.fail(
+            f"QuarterCar.fmu not found at {path}. Build it with `cd {REPO_ROOT} && cargo fmu`, "
+            "or point QUARTERCAR_FMU at an existing FMU.",
+            pytrace=False,
+        )
+    return path

@@ -41,14 +41,6 @@ REFERENCE_RUNS = [n for n in RUNS if n != "continuous_skyhook_25mm_10Hz"]
 G = 9.80665
 
 
-@pytest.fixture(scope="module")
-def qc_fmu():
-    path = qs.fmu_path()
-    if not path.is_file():
-        pytest.fail(f"QuarterCar.fmu not found at {path}; build it with `cargo fmu`.", pytrace=False)
-    return path
-
-
 _cache: dict = {}
 
 

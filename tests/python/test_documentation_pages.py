@@ -110,19 +110,26 @@ def test_packaged_figures_are_the_committed_ones(name):
             assert fmu.read(f"documentation/{figure}") == (FIGURES / figure).read_bytes(), figure
 
 
-def test_paper_code_draws_the_committed_figures(tmp_path):
-    """`cargo fmu paper` (into a scratch folder, so docs/figures/ stays as it is) draws every
-    committed figure byte for byte: the pictures in the FMUs are the paper code's."""
+def cargo_fmu_into(tmp_path: Path, command: str) -> Path:
+    """Runs `cargo fmu COMMAND` with its FMUs and results in `tmp_path` (so fmu/ and docs/figures/
+    stay as they are) and returns the results folder."""
     cargo = shutil.which("cargo")
     assert cargo, "cargo not on PATH"
     results = tmp_path / "results"
     run = subprocess.run(
-        [cargo, "fmu", "--host-only", "--out", str(tmp_path / "fmu"), "paper", "--results", str(results)],
+        [cargo, "fmu", "--host-only", "--out", str(tmp_path / "fmu"), command, "--results", str(results)],
         cwd=REPO_ROOT,
         capture_output=True,
         text=True,
     )
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    return results
+
+
+def test_paper_code_draws_the_committed_figures(tmp_path):
+    """`cargo fmu paper` (into a scratch folder, so docs/figures/ stays as it is) draws every
+    committed figure byte for byte: the pictures in the FMUs are the paper code's."""
+    results = cargo_fmu_into(tmp_path, "paper")
     committed = sorted(p.name for p in FIGURES.glob("*.svg") if p.name not in RIDE_FIGURES)
     assert committed == sorted({f for shown in SHOWN.values() for f in shown})
     for figure in committed:
@@ -136,16 +143,7 @@ def test_paper_code_draws_the_committed_figures(tmp_path):
 def test_ride_study_draws_the_committed_ride_figures(tmp_path):
     """`cargo fmu ride` on the default study (into a scratch folder, so docs/figures/ stays as it
     is) draws the README's two ride plots byte for byte, so their numbers are today's model's."""
-    cargo = shutil.which("cargo")
-    assert cargo, "cargo not on PATH"
-    results = tmp_path / "ride"
-    run = subprocess.run(
-        [cargo, "fmu", "--host-only", "--out", str(tmp_path / "fmu"), "ride", "--results", str(results)],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-    )
-    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    results = cargo_fmu_into(tmp_path, "ride")
     assert sorted(p.name for p in FIGURES.glob("ride_*.svg")) == RIDE_FIGURES
     for figure in RIDE_FIGURES:
         assert (results / figure).read_bytes() == (FIGURES / figure).read_bytes(), (

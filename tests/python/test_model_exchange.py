@@ -73,14 +73,6 @@ def worst_difference(me, cs, names):
     return out
 
 
-@pytest.fixture(scope="module")
-def qc_fmu():
-    path = qs.fmu_path()
-    if not path.is_file():
-        pytest.fail(f"QuarterCar.fmu not found at {path}; build it with `cargo fmu`.", pytrace=False)
-    return path
-
-
 def test_both_interfaces_are_declared_and_valid(qc_fmu):
     md = read_model_description(str(qc_fmu))
     assert md.modelExchange is not None and md.coSimulation is not None

@@ -44,18 +44,6 @@ REQUIRED_ACCURACY = 1e-4
 REFERENCE_TOLERANCE = 1e-9
 
 
-@pytest.fixture(scope="module")
-def qc_fmu():
-    path = qs.fmu_path()
-    if not path.is_file():
-        pytest.fail(
-            f"QuarterCar.fmu not found at {path}. Build it with `cd {qs.REPO_ROOT} && cargo fmu`, "
-            "or point QUARTERCAR_FMU at an existing FMU.",
-            pytrace=False,
-        )
-    return path
-
-
 _cache = {}
 
 

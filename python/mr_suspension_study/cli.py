@@ -1,0 +1,73 @@
+"""`mr-suspension-study STUDY.toml [--scheduler tcp://HOST:PORT] [--out DIR] [--fmus DIR]`: the ride
+study of `cargo fmu ride` on Dask, writing the same `ride.csv` (plus its `error` column)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from . import csv_text, fmus, runner
+from .study import Study, StudyError
+
+
+def arguments(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="mr-suspension-study", description=__doc__.split("\n\n")[0])
+    p.add_argument("study", type=Path, help="a study file, as `cargo fmu ride` reads it")
+    p.add_argument("--scheduler", help="a Dask scheduler's address (default: a LocalCluster here)")
+    p.add_argument("--out", type=Path, default=Path("results/ride"), help="folder of ride.csv")
+    p.add_argument("--fmus", type=Path, default=Path("fmu"), help="folder of Road.fmu and QuarterCar.fmu")
+    p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
+    return p.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = arguments(argv)
+    try:
+        study = Study.read(args.study)
+        fmu_bytes = fmus.read_fmus(args.fmus)
+    except (StudyError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    from distributed import Client, LocalCluster
+
+    runs = len(study.runs())
+    print(
+        f"ride study {args.study}: {len(study.road_classes)} road classes x {len(study.speeds)} speeds x "
+        f"{len(study.controllers)} controllers x {len(study.seeds)} seeds = {runs} runs of "
+        f"{csv_text.rust_float(study.duration)} s"
+    )
+    started = time.perf_counter()
+    if args.scheduler:
+        client, cluster = Client(args.scheduler), None
+    else:
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True)
+        client = Client(cluster)
+    try:
+        workers = len(client.scheduler_info()["workers"])
+        ready = time.perf_counter()
+        results = runner.run_all(client, study, fmu_bytes)
+        finished = time.perf_counter()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / csv_text.FILE
+    path.write_text(csv_text.text(study, [(r.point, r.kpis, r.error) for r in results]))
+    wall = finished - ready
+    task_seconds = sum(r.seconds for r in results)
+    failed = [r for r in results if r.error]
+    print(
+        f"{runs} runs on {workers} workers: {wall:.1f} s wall ({runs / wall:.2f} runs/s; cluster start "
+        f"{ready - started:.1f} s), {task_seconds:.1f} s in the runs ({task_seconds / runs:.3f} s per run)"
+    )
+    for r in failed:
+        print(f"failed: {r.error}", file=sys.stderr)
+    print(f"wrote {path}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -19,6 +19,9 @@ def arguments(argv=None) -> argparse.Namespace:
     p.add_argument("--out", type=Path, default=Path("results/ride"), help="folder of ride.csv")
     p.add_argument("--fmus", type=Path, default=Path("fmu"), help="folder of Road.fmu and QuarterCar.fmu")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
+    p.add_argument(
+        "--in-process", action="store_true", help="no Dask: the runs one after the other here (the plain fmpy loop)"
+    )
     return p.parse_args(argv)
 
 
@@ -30,8 +33,6 @@ def main(argv=None) -> int:
     except (StudyError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    from distributed import Client, LocalCluster
-
     runs = len(study.runs())
     print(
         f"ride study {args.study}: {len(study.road_classes)} road classes x {len(study.speeds)} speeds x "
@@ -39,6 +40,11 @@ def main(argv=None) -> int:
         f"{csv_text.rust_float(study.duration)} s"
     )
     started = time.perf_counter()
+    if args.in_process:
+        results = runner.run_local(study, fmu_bytes)
+        return finish(args, study, results, "1 process", 1, time.perf_counter() - started, 0.0)
+    from distributed import Client, LocalCluster
+
     if args.scheduler:
         client, cluster = Client(args.scheduler), None
     else:
@@ -53,15 +59,24 @@ def main(argv=None) -> int:
         client.close()
         if cluster is not None:
             cluster.close()
+    return finish(args, study, results, f"{workers} workers", workers, finished - ready, ready - started)
+
+
+def finish(
+    args, study: Study, results: list[runner.RunResult], where: str, parallel: int, wall: float, start: float
+) -> int:
+    """Writes the CSV and says what the runs took, and what a task costs beyond its run: the time
+    of the `parallel` workers over the study less the runs' own; status 1 where a run failed."""
+    runs = len(results)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / csv_text.FILE
     path.write_text(csv_text.text(study, [(r.point, r.kpis, r.error) for r in results]))
-    wall = finished - ready
     task_seconds = sum(r.seconds for r in results)
     failed = [r for r in results if r.error]
     print(
-        f"{runs} runs on {workers} workers: {wall:.1f} s wall ({runs / wall:.2f} runs/s; cluster start "
-        f"{ready - started:.1f} s), {task_seconds:.1f} s in the runs ({task_seconds / runs:.3f} s per run)"
+        f"{runs} runs on {where}: {wall:.1f} s wall ({runs / wall:.2f} runs/s; cluster start {start:.1f} s), "
+        f"{task_seconds:.1f} s in the runs ({task_seconds / runs:.4f} s per run, "
+        f"{(parallel * wall - task_seconds) / runs * 1e3:.2f} ms more per task)"
     )
     for r in failed:
         print(f"failed: {r.error}", file=sys.stderr)

@@ -96,18 +96,31 @@ def test_the_csv_equals_cargo_fmu_rides(cargo_ride, client):
     assert [[r[k] for k in study.kpis] for r in rows(text)] == [[r[k] for k in study.kpis] for r in theirs]
 
 
-def test_the_console_command_writes_the_same_csv(cargo_ride, tmp_path):
+@pytest.mark.parametrize("where, said", [(["--workers", "2"], "8 runs on 2 workers"), (["--in-process"], "8 runs on 1 process")])
+def test_the_console_command_writes_the_same_csv(cargo_ride, tmp_path, where, said):
     fmu_dir, theirs = cargo_ride
     (tmp_path / "tiny.toml").write_text(TINY)
     run = subprocess.run(
         [sys.executable, "-m", "mr_suspension_study.cli", str(tmp_path / "tiny.toml"), "--fmus", str(fmu_dir),
-         "--out", str(tmp_path / "out"), "--workers", "2"],
+         "--out", str(tmp_path / "out"), *where],
         capture_output=True,
         text=True,
     )
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
-    assert "8 runs on 2 workers" in run.stdout, run.stdout
+    assert said in run.stdout, run.stdout
     assert_same_runs(rows((tmp_path / "out" / "ride.csv").read_text()), theirs, Study.parse(TINY).kpis)
+
+
+def test_a_study_the_tool_refuses_writes_nothing(tmp_path):
+    (tmp_path / "bad.toml").write_text(TINY.replace('["C", "D"]', '["C", "J"]'))
+    run = subprocess.run(
+        [sys.executable, "-m", "mr_suspension_study.cli", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 1
+    assert 'road_classes: "J" is not an ISO 8608 class' in run.stderr, run.stderr
+    assert not (tmp_path / "out").exists()
 
 
 class KillOnceWhileRunning(WorkerPlugin):

@@ -16,19 +16,19 @@ from dataclasses import dataclass
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
+    calloc,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
     fmi2CoSimulation,
+    free,
 )
-from fmpy.fmi2 import calloc, free
 from fmpy.logging import addLoggerProxy
 
 from .fmus import Unpacked
 from .study import Value
 
-ERROR_STATUSES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
 
 class RunError(RuntimeError):
@@ -175,8 +175,8 @@ def _run(road: Model, car: Model, coupling: Coupling) -> list[float]:
     car.check("fmi2SetReal", cs.fmi2SetReal, car_u, 2, y)
     road.check("fmi2ExitInitializationMode", rs.fmi2ExitInitializationMode)
     car.check("fmi2ExitInitializationMode", cs.fmi2ExitInitializationMode)
-    # The loop calls fmpy's functions directly and checks their status; a failing call is then
-    # checked again through Model.check for its message.
+    # The loop calls the C functions fmpy loaded directly (its methods build arrays and wrap each
+    # call) and checks each status itself.
     get_real, set_real = rs._functions["fmi2GetReal"], cs._functions["fmi2SetReal"]
     get_rate = rs._functions["fmi2GetRealOutputDerivatives"]
     set_rate = cs._functions["fmi2SetRealInputDerivatives"]

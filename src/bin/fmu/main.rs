@@ -2,7 +2,8 @@
 //! whose toolchain is present, and the system of Road.fmu and QuarterCar.fmu
 //! into fmu/RideSystem.ssp (ssp.rs), and runs each FMU once through its own C API. `cargo fmu paper`: reproduces the paper's figures from the
 //! packaged FMUs (CSV and SVG in the folder it prints). `cargo fmu ride`: a ride
-//! study of Road.fmu coupled to QuarterCar.fmu (ride/). `cargo fmu fit DATA.csv`:
+//! study of Road.fmu coupled to QuarterCar.fmu (ride/), with `--fmus DIR` on
+//! FMUs packaged before. `cargo fmu fit DATA.csv`:
 //! fits the damper's parameters to measurements and packages FMUs with them.
 
 mod demo;
@@ -60,6 +61,10 @@ enum Command {
         /// Threads for the runs (default: one per core); the results do not depend on it
         #[arg(long)]
         threads: Option<usize>,
+        /// Run on the Road.fmu and QuarterCar.fmu in this folder instead of
+        /// packaging them first (how the Python package's workers run it)
+        #[arg(long)]
+        fmus: Option<PathBuf>,
     },
 }
 
@@ -110,6 +115,21 @@ fn main() -> ExitCode {
     if let Some(Command::Fit(args)) = &cli.command {
         return exit(fit::run(args));
     }
+    if let Some(Command::Ride {
+        study,
+        results,
+        threads,
+        fmus: Some(fmus),
+    }) = &cli.command
+    {
+        return exit(ride::ride(
+            fmus,
+            study,
+            results,
+            *threads,
+            Path::new(paper::DOCS_FIGURES_DIR),
+        ));
+    }
     let result = package_all(&cli.out, cli.host_only).and_then(|fmus| match cli.command {
         None => {
             for fmu in &fmus {
@@ -123,6 +143,7 @@ fn main() -> ExitCode {
             study,
             results,
             threads,
+            fmus: _,
         }) => ride::ride(
             &cli.out,
             &study,

@@ -1,5 +1,6 @@
-"""`mr-suspension-study STUDY.toml [--scheduler tcp://HOST:PORT] [--out DIR] [--fmus DIR]`: the ride
-study of `cargo fmu ride` on Dask, writing the same `ride.csv` (plus its `error` column)."""
+"""`mr-suspension-study STUDY.toml [--scheduler tcp://HOST:PORT] [--out DIR] [--fmus DIR]
+[--engine rust|fmpy] [--engine-binary PATH]`: the ride study of `cargo fmu ride` on Dask, writing
+the same `ride.csv` (plus its `error` column)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,12 @@ import sys
 import time
 from pathlib import Path
 
-from . import csv_text, fmus, runner
+from . import csv_text, fmus, runner, rust_engine
 from .study import Study, StudyError
+
+
+# The engine of the tasks unless --engine says otherwise: the faster one, measured (README, "Scaling out").
+DEFAULT_ENGINE = "rust"
 
 
 def arguments(argv=None) -> argparse.Namespace:
@@ -20,7 +25,23 @@ def arguments(argv=None) -> argparse.Namespace:
     p.add_argument("--fmus", type=Path, default=Path("fmu"), help="folder of Road.fmu and QuarterCar.fmu")
     p.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
     p.add_argument(
-        "--in-process", action="store_true", help="no Dask: the runs one after the other here (the plain fmpy loop)"
+        "--engine",
+        choices=("rust", "fmpy"),
+        default=DEFAULT_ENGINE,
+        help="run each task through the `fmu` executable of cargo fmu ride (rust) or through fmpy "
+        f"(default: {DEFAULT_ENGINE}, the faster)",
+    )
+    p.add_argument(
+        "--engine-binary",
+        type=Path,
+        default=rust_engine.DEFAULT_BINARY,
+        help="the `fmu` executable for --engine rust, sent to the workers (default: "
+        f"{rust_engine.DEFAULT_BINARY}, where `cargo fmu` builds it, when run from the repository)",
+    )
+    p.add_argument(
+        "--in-process",
+        action="store_true",
+        help="no Dask: the runs one after the other here (with --engine fmpy: the plain fmpy loop)",
     )
     return p.parse_args(argv)
 
@@ -30,6 +51,7 @@ def main(argv=None) -> int:
     try:
         study = Study.read(args.study)
         fmu_bytes = fmus.read_fmus(args.fmus)
+        binary = read_binary(args.engine_binary) if args.engine == "rust" else None
     except (StudyError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -37,11 +59,11 @@ def main(argv=None) -> int:
     print(
         f"ride study {args.study}: {len(study.road_classes)} road classes x {len(study.speeds)} speeds x "
         f"{len(study.controllers)} controllers x {len(study.seeds)} seeds = {runs} runs of "
-        f"{csv_text.rust_float(study.duration)} s"
+        f"{csv_text.rust_float(study.duration)} s, through {args.engine}"
     )
     started = time.perf_counter()
     if args.in_process:
-        results = runner.run_local(study, fmu_bytes)
+        results = runner.run_local(study, fmu_bytes, binary)
         return finish(args, study, results, "1 process", 1, time.perf_counter() - started, 0.0)
     from distributed import Client, LocalCluster
 
@@ -53,13 +75,21 @@ def main(argv=None) -> int:
     try:
         workers = len(client.scheduler_info()["workers"])
         ready = time.perf_counter()
-        results = runner.run_all(client, study, fmu_bytes)
+        results = runner.run_all(client, study, fmu_bytes, binary)
         finished = time.perf_counter()
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
     return finish(args, study, results, f"{workers} workers", workers, finished - ready, ready - started)
+
+
+def read_binary(path: Path) -> bytes:
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"{path} not found: build it with `cargo fmu` (or give --engine-binary, or --engine fmpy)"
+        )
+    return path.read_bytes()
 
 
 def finish(

@@ -1,14 +1,15 @@
 """A study's runs as tasks on a dask.distributed cluster: one task per run, the two .fmu files
 scattered once to the workers as bytes, each task retried where its worker dies, and the results
 gathered back into the study's order. A run that fails returns its error instead of KPIs, so the
-CSV keeps its row."""
+CSV keeps its row. A task runs its run through one of two engines: fmpy in the worker's process
+(coupling.py), or, where the `fmu` executable's bytes are given, that executable (rust_engine.py)."""
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
 
-from . import coupling, fmus
+from . import coupling, fmus, rust_engine
 from .study import RunPoint, Study
 
 # How often a run whose worker died is started again elsewhere.
@@ -23,9 +24,16 @@ class RunResult:
     seconds: float  # the run's own time on its worker
 
 
-def run_one(study: Study, point: RunPoint, road: bytes, car: bytes) -> RunResult:
-    """One run, on a worker: its FMUs unpacked there once, then the coupling."""
+def run_one(study: Study, point: RunPoint, road: bytes, car: bytes, binary: bytes | None = None) -> RunResult:
+    """One run, on a worker: its FMUs unpacked there once, then the coupling through fmpy; or, given
+    `binary`, through that `fmu` executable."""
     started = time.perf_counter()
+    if binary is not None:
+        try:
+            kpis, seconds = rust_engine.run(study, point, binary, road, car)
+            return RunResult(point, kpis, None, seconds)
+        except rust_engine.RunError as e:
+            return RunResult(point, None, str(e), time.perf_counter() - started)
     try:
         c = coupling.Coupling(
             road_parameters=study.road_parameters(point),
@@ -40,19 +48,23 @@ def run_one(study: Study, point: RunPoint, road: bytes, car: bytes) -> RunResult
         return RunResult(point, None, f"run {study.describe(point)}: {e}", time.perf_counter() - started)
 
 
-def run_local(study: Study, fmu_bytes: dict[str, bytes]) -> list[RunResult]:
-    """The runs one after the other in this process: the plain fmpy loop, without Dask."""
-    return [run_one(study, p, fmu_bytes["Road"], fmu_bytes["QuarterCar"]) for p in study.runs()]
+def run_local(study: Study, fmu_bytes: dict[str, bytes], binary: bytes | None = None) -> list[RunResult]:
+    """The runs one after the other in this process, without Dask (with fmpy: the plain fmpy loop)."""
+    return [run_one(study, p, fmu_bytes["Road"], fmu_bytes["QuarterCar"], binary) for p in study.runs()]
 
 
-def run_all(client, study: Study, fmu_bytes: dict[str, bytes], progress=None) -> list[RunResult]:
-    """Every run of `study` as a task on `client`'s cluster, in the study's order."""
+def run_all(
+    client, study: Study, fmu_bytes: dict[str, bytes], binary: bytes | None = None, progress=None
+) -> list[RunResult]:
+    """Every run of `study` as a task on `client`'s cluster, in the study's order; `binary`: the
+    `fmu` executable's bytes for the rust engine, None for fmpy."""
     road = client.scatter(fmu_bytes["Road"], broadcast=True, hash=True)
     car = client.scatter(fmu_bytes["QuarterCar"], broadcast=True, hash=True)
+    exe = None if binary is None else client.scatter(binary, broadcast=True, hash=True)
     points = study.runs()
     futures = [
         client.submit(
-            run_one, study, p, road, car, retries=RETRIES, pure=False, key=f"run-{k}-{time.time_ns()}"
+            run_one, study, p, road, car, exe, retries=RETRIES, pure=False, key=f"run-{k}-{time.time_ns()}"
         )
         for k, p in enumerate(points)
     ]

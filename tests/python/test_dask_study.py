@@ -1,7 +1,7 @@
 """The ride study on Dask (python/, `mr-suspension-study`) against `cargo fmu ride` on the same study
 file: the same rows in the same order with the same KPIs, on a LocalCluster of 2 worker processes,
-also when one worker is killed in the middle of the study, and with a failing run kept in the CSV
-with its error."""
+through either engine (the `fmu` executable, or fmpy), also when one worker is killed in the middle of
+the study, and with a failing run kept in the CSV with its error."""
 
 from __future__ import annotations
 
@@ -20,10 +20,13 @@ from distributed import Client, LocalCluster
 from distributed.diagnostics.plugin import WorkerPlugin
 
 # Installed by ./test.sh (`pip install ./python`), as a user installs it.
-from mr_suspension_study import csv_text, fmus, runner
+from mr_suspension_study import cli, csv_text, fmus, runner, rust_engine
 from mr_suspension_study.study import Study, StudyError
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
+# The executable the cargo_ride fixture's `cargo fmu` builds, for the rust engine.
+BINARY = REPO_ROOT / rust_engine.DEFAULT_BINARY
+ENGINES = ("rust", "fmpy")
 
 # 2 classes x 1 speed x 2 controllers x 2 seeds of 5 s: small, but every coordinate varies.
 TINY = """
@@ -80,15 +83,17 @@ def assert_same_runs(ours: list[dict], theirs: list[dict], kpis: list[str]) -> N
             assert abs(float(a[k]) - float(b[k])) <= 1e-12, (k, a[k], b[k])
 
 
-def study_csv(client, study: Study, fmu_dir: Path) -> str:
-    results = runner.run_all(client, study, fmus.read_fmus(fmu_dir))
+def study_csv(client, study: Study, fmu_dir: Path, engine: str = cli.DEFAULT_ENGINE) -> str:
+    binary = BINARY.read_bytes() if engine == "rust" else None
+    results = runner.run_all(client, study, fmus.read_fmus(fmu_dir), binary)
     return csv_text.text(study, [(r.point, r.kpis, r.error) for r in results])
 
 
-def test_the_csv_equals_cargo_fmu_rides(cargo_ride, client):
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_csv_equals_cargo_fmu_rides(cargo_ride, client, engine):
     fmu_dir, theirs = cargo_ride
     study = Study.parse(TINY)
-    text = study_csv(client, study, fmu_dir)
+    text = study_csv(client, study, fmu_dir, engine)
     header = text.splitlines()[0].split(",")
     assert header == [*csv_text.COORDINATES, *study.kpis, "error"]
     assert_same_runs(rows(text), theirs, study.kpis)
@@ -96,13 +101,21 @@ def test_the_csv_equals_cargo_fmu_rides(cargo_ride, client):
     assert [[r[k] for k in study.kpis] for r in rows(text)] == [[r[k] for k in study.kpis] for r in theirs]
 
 
-@pytest.mark.parametrize("where, said", [(["--workers", "2"], "8 runs on 2 workers"), (["--in-process"], "8 runs on 1 process")])
+@pytest.mark.parametrize(
+    "where, said",
+    [
+        (["--workers", "2"], "8 runs on 2 workers"),
+        (["--in-process", "--engine", "fmpy"], "8 runs on 1 process"),
+        (["--in-process", "--engine-binary", str(BINARY)], "8 runs on 1 process"),
+    ],
+)
 def test_the_console_command_writes_the_same_csv(cargo_ride, tmp_path, where, said):
     fmu_dir, theirs = cargo_ride
     (tmp_path / "tiny.toml").write_text(TINY)
     run = subprocess.run(
         [sys.executable, "-m", "mr_suspension_study.cli", str(tmp_path / "tiny.toml"), "--fmus", str(fmu_dir),
          "--out", str(tmp_path / "out"), *where],
+        cwd=REPO_ROOT,  # where the default --engine-binary is
         capture_output=True,
         text=True,
     )
@@ -158,7 +171,8 @@ def test_a_worker_killed_mid_study_loses_no_run(cargo_ride, tmp_path):
     assert_same_runs(rows(text), theirs, study.kpis)
 
 
-def test_a_failing_run_keeps_its_row_with_its_error(cargo_ride, client):
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_failing_run_keeps_its_row_with_its_error(cargo_ride, client, engine):
     fmu_dir, theirs = cargo_ride
     bad = TINY.replace("seeds = [1, 2]", "seeds = [1]").replace(
         '{ name = "sky, hook", control = 1, parameters = { k_sky = 7.0 } },',
@@ -166,7 +180,7 @@ def test_a_failing_run_keeps_its_row_with_its_error(cargo_ride, client):
         '    { name = "unknown", control = 1, parameters = { k_skyy = 7.0 } },',
     )
     study = Study.parse(bad)
-    got = rows(study_csv(client, study, fmu_dir))
+    got = rows(study_csv(client, study, fmu_dir, engine))
     assert [(r["road_class"], r["controller"]) for r in got] == [
         (c, k) for c in "CD" for k in ("passive", "out of range", "unknown")
     ]
@@ -205,6 +219,25 @@ def test_bad_studies_are_refused_naming_the_key_as_cargo_fmu_ride_does(edit, key
     assert edit[0] in TINY
     with pytest.raises(StudyError, match=key):
         Study.parse(TINY.replace(*edit))
+
+
+def test_a_runs_own_study_file_reads_back_as_that_run_with_the_studys_keys():
+    study = Study.parse(
+        TINY.replace("seeds = [1, 2]", 'seeds = [1, 2]\nkpis = ["x_rel_rms"]\nroad = { c_1 = 1.5e-7 }\n'
+                     'quarter_car = { i_passive = 0.25, m_s = 300 }')
+    )
+    p = study.runs()[-1]
+    one = Study.parse(rust_engine.one_run_study(study, p))
+    c = study.controllers[p.controller]
+    assert (one.road_classes, one.speeds, one.seeds, one.controllers) == ([study.road_classes[p.road_class]],
+                                                                           [study.speeds[p.speed]],
+                                                                           [study.seeds[p.seed]], [c])
+    assert (one.duration, one.kpi_start_time, one.communication_step, one.kpis) == (
+        study.duration, study.kpi_start_time, study.communication_step, study.kpis)
+    assert one.road == study.road and one.quarter_car == study.quarter_car
+    assert type(one.quarter_car["m_s"]) is int and c.name == "sky, hook"
+    assert one.car_parameters(one.runs()[0]) == study.car_parameters(p)
+    assert one.road_parameters(one.runs()[0]) == study.road_parameters(p)
 
 
 def test_the_default_study_reads_with_cargo_fmu_rides_runs():

@@ -1,6 +1,7 @@
 //! `cargo fmu ride` on Road.fmu and QuarterCar.fmu packaged from the library
 //! these tests link: a tiny study's CSV, its independence of the number of
-//! threads, a bad study file, and the coupling against independent
+//! threads, the same CSV from `fmu ride --fmus` on FMUs packaged before, a
+//! bad study file, and the coupling against independent
 //! computations (Road's profile from the physics crate; a flat road).
 #![allow(dead_code)]
 
@@ -145,6 +146,39 @@ fn the_csv_does_not_depend_on_the_number_of_threads() {
     let two = ride_csv(&study, "ride_threads_2", 2);
     assert_eq!(one.lines().count(), 5);
     assert_eq!(one, two);
+}
+
+/// `fmu ride --fmus DIR` runs on FMUs packaged before, without packaging
+/// (the Python package's rust engine runs it so on its workers).
+#[test]
+fn fmu_ride_on_given_fmus_writes_the_csv_of_the_same_study_run_here() {
+    let _turn = turn();
+    let here = ride_csv(TINY, "ride_here", 1);
+    let study = write_study("ride_given_fmus", TINY);
+    let results = results_dir("ride_given_fmus");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_fmu"))
+        .current_dir(env!("CARGO_TARGET_TMPDIR"))
+        .arg("--out")
+        .arg(results.join("not-packaged"))
+        .arg("ride")
+        .arg(&study)
+        .arg("--fmus")
+        .arg(fmu_dir())
+        .arg("--results")
+        .arg(&results)
+        .args(["--threads", "1"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(!stdout.contains("packaging"), "{stdout}");
+    assert!(!results.join("not-packaged").exists());
+    let given = std::fs::read_to_string(results.join(ride::csv::FILE)).unwrap();
+    assert_eq!(given, here);
 }
 
 #[test]

@@ -58,9 +58,12 @@ def run_all(
 ) -> list[RunResult]:
     """Every run of `study` as a task on `client`'s cluster, in the study's order; `binary`: the
     `fmu` executable's bytes for the rust engine, None for fmpy."""
-    road = client.scatter(fmu_bytes["Road"], broadcast=True, hash=True)
-    car = client.scatter(fmu_bytes["QuarterCar"], broadcast=True, hash=True)
-    exe = None if binary is None else client.scatter(binary, broadcast=True, hash=True)
+    # Keys of their own (hash=False): with content-hashed keys, a second study on the same client
+    # scatters the same key while the first study's futures release it, and the scheduler can
+    # drop the data under the new tasks ("lost dependencies").
+    road = client.scatter(fmu_bytes["Road"], broadcast=True, hash=False)
+    car = client.scatter(fmu_bytes["QuarterCar"], broadcast=True, hash=False)
+    exe = None if binary is None else client.scatter(binary, broadcast=True, hash=False)
     points = study.runs()
     futures = [
         client.submit(
